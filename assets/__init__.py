@@ -1,0 +1,1 @@
+"""Object assets: the procedural library and user mesh folders."""

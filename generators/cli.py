@@ -1,0 +1,179 @@
+"""``mvgen``: list, make, inspect, verify and preview datasets.
+
+``mvgen list`` imports the recipe modules but never torch or bpy (recipes import those lazily).
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import sys
+from pathlib import Path
+
+from generators.errors import UsageError
+
+HOME_ENV = "MVSUITE_HOME"
+
+
+def mvsuite_home() -> Path:
+    return Path(os.environ.get(HOME_ENV) or Path.home() / ".cache" / "mvsuite")
+
+
+def default_dataset_dir(dirname: str) -> str:
+    return str(mvsuite_home() / "datasets" / dirname)
+
+
+class _Parser(argparse.ArgumentParser):
+    """argparse, but a usage error is one line on stderr and exit status 2."""
+
+    def error(self, message: str) -> None:  # type: ignore[override]
+        raise UsageError(f"{message} (see: {self.prog} --help)")
+
+
+def _recipe_class(name: str):
+    from generators.datasets import RECIPES
+    from generators.registry import resolve
+
+    return resolve(name) if ":" in name else RECIPES.get(name)
+
+
+def cmd_list(args: argparse.Namespace) -> int:
+    from generators.datasets import RECIPES
+
+    names = RECIPES.names()
+    if not names:
+        print("no recipes registered (a recipe outside mvsuite: mvgen make package.module:Class)")
+    for name in names:
+        cls = RECIPES.get(name)
+        print(f"{name:<12} v{cls.version:<7} {cls.description}  [presets: {', '.join(cls.Config.PRESETS)}]")
+    return 0
+
+
+def cmd_make(args: argparse.Namespace) -> int:
+    from generators.config_flags import overrides_from_args
+    from generators.framework import make_dataset
+    from generators.progress import ShardProgress
+
+    recipe = args.recipe_cls()
+    config = recipe.Config.preset(args.preset, **overrides_from_args(args, recipe.Config))
+    out = args.out or default_dataset_dir(recipe.dirname(config, args.preset))
+    progress = ShardProgress(f"mvgen {recipe.name}", quiet=args.quiet)
+    result = make_dataset(recipe, config, out, seed=args.seed, preset=args.preset,
+                          executor=args.executor, workers=args.workers, address=args.address,
+                          overwrite=args.overwrite, progress=progress)
+    if not args.quiet:
+        print(result.summary())
+    return 0
+
+
+def cmd_info(args: argparse.Namespace) -> int:
+    from generators.card import summary
+    from generators.dataset import open_dataset
+
+    print(summary(open_dataset(args.path).card))
+    return 0
+
+
+def cmd_verify(args: argparse.Namespace) -> int:
+    from generators.verify import verify_dataset
+
+    problems = verify_dataset(args.path)
+    for line in problems:
+        print(f"BAD {line}")
+    if problems:
+        return 1
+    from generators.dataset import open_dataset
+
+    card = open_dataset(args.path).card
+    print(f"OK {len(card.shards)} shards, {card.rows} samples, fingerprint {card.fingerprint}")
+    return 0
+
+
+def cmd_preview(args: argparse.Namespace) -> int:
+    from generators.dataset import open_dataset
+    from generators.media import encode_png
+    from generators.preview import contact_sheet
+
+    sheet = contact_sheet(open_dataset(args.path), n=args.n, column=args.column, split=args.split)
+    _write_png(args.out, encode_png(sheet))
+    print(f"wrote {args.out} ({sheet.shape[1]}x{sheet.shape[0]})")
+    return 0
+
+
+def _write_png(path: str, data: bytes) -> None:
+    target = Path(path)
+    if not target.parent.is_dir():
+        raise UsageError(f"cannot write {path}: no folder {target.parent}")
+    tmp = target.with_name(f".tmp-{target.name}")
+    try:
+        tmp.write_bytes(data)
+        tmp.replace(target)
+    except OSError as exc:
+        tmp.unlink(missing_ok=True)
+        raise UsageError(f"cannot write {path}: {exc.strerror}") from exc
+
+
+def build_parser(argv: list[str]) -> argparse.ArgumentParser:
+    from generators.executor import EXECUTORS
+    from generators.recipe import PRESETS
+
+    parser = _Parser(prog="mvgen", description="Generate synthetic datasets for meta-learning in robotic vision.")
+    sub = parser.add_subparsers(dest="command", required=True, parser_class=_Parser)
+
+    p = sub.add_parser("list", help="recipes with one-line descriptions and presets")
+    p.set_defaults(func=cmd_list)
+
+    p = sub.add_parser("make", help="generate a dataset (resumes an interrupted run)")
+    p.add_argument("recipe", help="a recipe name from `mvgen list`, or package.module:Class")
+    p.add_argument("--preset", default="small", choices=PRESETS, help="size preset (default: small)")
+    p.add_argument("--out", help=f"dataset root (default: ${HOME_ENV}/datasets/<recipe>-<variant>-<preset>)")
+    p.add_argument("--seed", type=int, default=0, help="dataset seed (default: 0)")
+    p.add_argument("--workers", type=int, help="parallel shard tasks (default: all cores)")
+    p.add_argument("--executor", default="local", choices=EXECUTORS, help="local process pool or Ray")
+    p.add_argument("--address", help="Ray cluster address (with --executor ray)")
+    p.add_argument("--overwrite", action="store_true", help="replace a dataset made with another config")
+    p.add_argument("--quiet", action="store_true", help="no progress bar and no summary")
+    p.set_defaults(func=cmd_make)
+    # The recipe's config fields become flags of `make`, so `mvgen make RECIPE --help` lists them.
+    if len(argv) >= 2 and argv[0] == "make" and not argv[1].startswith("-"):
+        from generators.config_flags import add_config_arguments
+
+        cls = _recipe_class(argv[1])
+        add_config_arguments(p, cls.Config)
+        p.set_defaults(recipe_cls=cls)
+
+    p = sub.add_parser("info", help="card summary: counts per split and category, sizes, config")
+    p.add_argument("path")
+    p.set_defaults(func=cmd_info)
+
+    p = sub.add_parser("verify", help="check checksums, schema and row counts (exit 1 if bad)")
+    p.add_argument("path")
+    p.set_defaults(func=cmd_verify)
+
+    p = sub.add_parser("preview", help="a contact sheet of samples with their labels")
+    p.add_argument("path")
+    p.add_argument("--out", required=True, help="PNG file to write")
+    p.add_argument("--n", type=int, default=16, help="number of samples (default: 16)")
+    p.add_argument("--column", help="image column (default: the first)")
+    p.add_argument("--split", help="only this split")
+    p.set_defaults(func=cmd_preview)
+    return parser
+
+
+def main(argv: list[str] | None = None) -> int:
+    argv = sys.argv[1:] if argv is None else list(argv)
+    if os.getcwd() not in sys.path:
+        sys.path.append(os.getcwd())  # recipes given as module:Class may live in the working folder
+    try:
+        args = build_parser(argv).parse_args(argv)
+        return args.func(args)
+    except UsageError as exc:
+        print(f"mvgen: error: {exc}", file=sys.stderr)
+        return 2
+    except KeyboardInterrupt:
+        print("mvgen: interrupted; rerun the same command to resume", file=sys.stderr)
+        return 130
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,12 @@
+"""The dataset recipes, one module each, registered by name (imported on first use).
+
+Later issues add: distractor, shapenet1d, shapenet2d, pascal1d, mcms, letters, bottles, clevr,
+dsprites, chairs. A recipe outside this package is used as ``mvgen make package.module:Class``.
+"""
+
+from __future__ import annotations
+
+from generators.recipe import Recipe
+from generators.registry import Registry
+
+RECIPES: Registry[type[Recipe]] = Registry("recipe")

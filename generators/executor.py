@@ -1,0 +1,103 @@
+"""Running shard tasks: in this process, in a local process pool, or on a Ray cluster.
+
+Every executor runs the same top-level function on the same picklable task, one task per shard,
+so the bytes of a shard do not depend on where it was made. Results are handed to ``on_done`` in
+the calling process as each task finishes, which is where progress is recorded.
+"""
+
+from __future__ import annotations
+
+import multiprocessing
+import os
+import sys
+from collections.abc import Callable, Sequence
+from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
+from typing import Any, TypeVar
+
+from generators.errors import UsageError
+
+T = TypeVar("T")
+R = TypeVar("R")
+EXECUTORS = ("local", "ray")
+
+
+def default_workers() -> int:
+    return len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else os.cpu_count() or 1
+
+
+def run_tasks(
+    fn: Callable[[T], R],
+    tasks: Sequence[T],
+    on_done: Callable[[R], None],
+    executor: str = "local",
+    workers: int | None = None,
+    address: str | None = None,
+) -> None:
+    if executor not in EXECUTORS:
+        raise UsageError(f"unknown executor {executor!r} (choose from: {', '.join(EXECUTORS)})")
+    if workers is not None and workers < 1:
+        raise UsageError(f"--workers must be at least 1, got {workers}")
+    if not tasks:
+        return
+    if executor == "ray":
+        _run_ray(fn, tasks, on_done, workers, address)
+        return
+    workers = min(workers or default_workers(), len(tasks))
+    if workers == 1:
+        for task in tasks:
+            on_done(fn(task))
+        return
+    # spawn, not fork: renderers and torch hold threads and GL contexts that must not be forked.
+    with ProcessPoolExecutor(workers, mp_context=multiprocessing.get_context("spawn")) as pool:
+        pending = {pool.submit(fn, task) for task in tasks}
+        try:
+            while pending:
+                done, pending = wait(pending, return_when=FIRST_COMPLETED)
+                for future in done:
+                    on_done(future.result())
+        except BaseException:
+            for future in pending:
+                future.cancel()
+            raise
+
+
+def _run_ray(
+    fn: Callable[[Any], Any],
+    tasks: Sequence[Any],
+    on_done: Callable[[Any], None],
+    workers: int | None,
+    address: str | None,
+) -> None:
+    try:
+        import ray
+    except ImportError as exc:
+        raise UsageError("--executor ray needs Ray: pip install 'mvsuite[cluster]'") from exc
+    started_here = not ray.is_initialized()
+    if started_here:
+        kwargs: dict[str, Any] = {"address": address, "include_dashboard": False,
+                                  "log_to_driver": False, "configure_logging": False}
+        if address is None:
+            # A local cluster: workers see this process's import path (editable installs,
+            # recipes outside the package); a remote cluster must have mvsuite installed.
+            kwargs["num_cpus"] = workers or default_workers()
+            path = os.pathsep.join(p for p in sys.path if p)
+            kwargs["runtime_env"] = {"env_vars": {"PYTHONPATH": path}}
+        try:
+            ray.init(**kwargs)
+        except ConnectionError as exc:
+            raise UsageError(f"cannot connect to the Ray cluster at {address!r}: {exc}") from exc
+    try:
+        remote = ray.remote(num_cpus=1, max_retries=2)(fn)
+        pending = [remote.remote(task) for task in tasks]
+        try:
+            while pending:
+                done, pending = ray.wait(pending, num_returns=1)
+                for ref in done:
+                    on_done(ray.get(ref))
+        except BaseException:
+            for ref in pending:
+                ray.cancel(ref, force=True)
+            raise
+    finally:
+        if started_here:
+            ray.shutdown()

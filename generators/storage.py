@@ -1,0 +1,114 @@
+"""Where a dataset lives: a local folder or a ``pyarrow.fs`` URI, with atomic writes.
+
+Every file is written under a temporary name in its final folder, flushed to disk (fsync, on local
+storage) and then renamed, so a reader or a resumed run never sees half a file.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import os
+import uuid
+from collections.abc import Iterator
+
+import pyarrow.fs as pafs
+
+from generators.errors import UsageError
+
+TMP_PREFIX = ".tmp-"
+
+
+class Storage:
+    """A dataset root on some filesystem; paths below it are ``/``-separated and relative."""
+
+    def __init__(self, location: str | os.PathLike[str]) -> None:
+        location = os.fspath(location)
+        self.location = location
+        if "://" in location:
+            try:
+                self.fs, self.root = pafs.FileSystem.from_uri(location)
+            except (pafs.ArrowInvalid, ValueError, OSError) as exc:
+                raise UsageError(f"cannot open output {location!r}: {exc}") from exc
+        else:
+            self.fs, self.root = pafs.LocalFileSystem(), os.path.abspath(location)
+        self.local = isinstance(self.fs, pafs.LocalFileSystem)
+
+    def path(self, rel: str) -> str:
+        return f"{self.root.rstrip('/')}/{rel}" if rel else self.root
+
+    def exists(self, rel: str) -> bool:
+        return self.fs.get_file_info(self.path(rel)).type != pafs.FileType.NotFound
+
+    def size(self, rel: str) -> int:
+        return self.fs.get_file_info(self.path(rel)).size
+
+    def listdir(self, rel: str) -> list[str]:
+        info = self.fs.get_file_info(pafs.FileSelector(self.path(rel), allow_not_found=True))
+        return sorted(i.base_name for i in info)
+
+    def makedirs(self, rel: str) -> None:
+        try:
+            self.fs.create_dir(self.path(rel), recursive=True)
+        except OSError as exc:
+            raise UsageError(f"cannot write to {self.location!r}: {exc}") from exc
+
+    def check_writable(self) -> None:
+        """Fail early, as a usage error, when the output cannot be written."""
+        self.makedirs("")
+        probe = f"{TMP_PREFIX}probe-{uuid.uuid4().hex}"
+        try:
+            self.write_bytes(probe, b"")
+        except OSError as exc:
+            raise UsageError(f"cannot write to {self.location!r}: {exc}") from exc
+        self.delete(probe)
+
+    def read_bytes(self, rel: str) -> bytes:
+        with self.fs.open_input_file(self.path(rel)) as f:
+            return f.read()
+
+    def open_input(self, rel: str):  # -> pyarrow.NativeFile
+        return self.fs.open_input_file(self.path(rel))
+
+    def delete(self, rel: str) -> None:
+        info = self.fs.get_file_info(self.path(rel))
+        if info.type == pafs.FileType.Directory:
+            self.fs.delete_dir(self.path(rel))
+        elif info.type == pafs.FileType.File:
+            self.fs.delete_file(self.path(rel))
+
+    @contextlib.contextmanager
+    def atomic_output(self, rel: str) -> Iterator[object]:
+        """Yield a writable stream; on success the data appears at ``rel`` all at once."""
+        folder, _, name = rel.rpartition("/")
+        tmp = f"{folder + '/' if folder else ''}{TMP_PREFIX}{name}.{os.getpid()}.{uuid.uuid4().hex[:8]}"
+        try:
+            with self.fs.open_output_stream(self.path(tmp)) as stream:
+                yield stream
+            if self.local:
+                _fsync(self.path(tmp))
+            self.fs.move(self.path(tmp), self.path(rel))
+            if self.local:
+                _fsync(os.path.dirname(self.path(rel)))
+        except BaseException:
+            with contextlib.suppress(OSError):
+                self.fs.delete_file(self.path(tmp))
+            raise
+
+    def write_bytes(self, rel: str, data: bytes) -> None:
+        with self.atomic_output(rel) as stream:
+            stream.write(data)
+
+    def remove_temporaries(self, rel: str) -> list[str]:
+        """Delete what interrupted writes left behind in folder ``rel``; return their names."""
+        stale = [n for n in self.listdir(rel) if n.startswith(TMP_PREFIX)]
+        for name in stale:
+            self.delete(f"{rel}/{name}" if rel else name)
+        return stale
+
+
+def _fsync(path: str) -> None:
+    fd = os.open(path, os.O_RDONLY)
+    try:
+        os.fsync(fd)
+    finally:
+        os.close(fd)
