@@ -117,7 +117,8 @@ def build_parser(argv: list[str]) -> argparse.ArgumentParser:
     from generators.executor import EXECUTORS
     from generators.recipe import PRESETS
 
-    parser = _Parser(prog="mvgen", description="Generate synthetic datasets for meta-learning in robotic vision.")
+    parser = _Parser(prog="mvgen",
+                     description="Generate synthetic datasets for meta-learning in robotic vision.")
     sub = parser.add_subparsers(dest="command", required=True, parser_class=_Parser)
 
     p = sub.add_parser("list", help="recipes with one-line descriptions and presets")

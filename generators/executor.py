@@ -25,6 +25,13 @@ def default_workers() -> int:
     return len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else os.cpu_count() or 1
 
 
+def check_executor(executor: str, workers: int | None) -> None:
+    if executor not in EXECUTORS:
+        raise UsageError(f"unknown executor {executor!r} (choose from: {', '.join(EXECUTORS)})")
+    if workers is not None and workers < 1:
+        raise UsageError(f"--workers must be at least 1, got {workers}")
+
+
 def run_tasks(
     fn: Callable[[T], R],
     tasks: Sequence[T],
@@ -33,10 +40,7 @@ def run_tasks(
     workers: int | None = None,
     address: str | None = None,
 ) -> None:
-    if executor not in EXECUTORS:
-        raise UsageError(f"unknown executor {executor!r} (choose from: {', '.join(EXECUTORS)})")
-    if workers is not None and workers < 1:
-        raise UsageError(f"--workers must be at least 1, got {workers}")
+    check_executor(executor, workers)
     if not tasks:
         return
     if executor == "ray":

@@ -148,6 +148,15 @@ class Array:
 
 
 Feature = Image | FloatMap | Value | Array
+
+
+def leaf_paths(name: str, feature: Feature) -> list[str]:
+    """The Parquet column paths of a feature (what per-column writer options are keyed by)."""
+    if isinstance(feature, Image):
+        return [f"{name}.bytes", f"{name}.path"]
+    if isinstance(feature, Array):
+        return [f"{name}.list.element"]
+    return [name]
 _KINDS: dict[str, type] = {"image": Image, "floatmap": FloatMap, "value": Value, "array": Array}
 
 
@@ -169,5 +178,6 @@ def arrow_schema(features: dict[str, Feature]) -> pa.Schema:
     import json
 
     hf = {"info": {"features": {name: f.hf() for name, f in features.items()}}}
-    fields = [pa.field(name, f.arrow_type(), nullable=False) for name, f in features.items()]
+    # Nullable fields, as Hugging Face compares them with its own when reading the metadata.
+    fields = [pa.field(name, f.arrow_type()) for name, f in features.items()]
     return pa.schema(fields, metadata={b"huggingface": json.dumps(hf).encode()})

@@ -20,7 +20,7 @@ import pyarrow.parquet as pq
 from generators.card import CARD_FILE, CROISSANT_FILE, DatasetCard
 from generators.croissant import croissant_json
 from generators.errors import UsageError
-from generators.executor import run_tasks
+from generators.executor import check_executor, run_tasks
 from generators.features import Feature, to_dict
 from generators.recipe import Recipe, RecipeConfig, ShardSpec, number_shards, shard_rng
 from generators.registry import reference_of, resolve
@@ -167,6 +167,7 @@ def make_dataset(
     progress: Progress | None = None,
 ) -> MakeResult:
     started = time.perf_counter()
+    check_executor(executor, workers)
     storage = Storage(out)
     ident = identity(recipe, config, seed)
     features = recipe.features(config)
@@ -175,7 +176,8 @@ def make_dataset(
     meta = {"identity": _digest(ident)}
     known: dict[str, str] = {}
     if storage.exists(CARD_FILE):
-        known = {s.file: s.sha256 for s in DatasetCard.from_json(storage.read_bytes(CARD_FILE).decode()).shards}
+        previous = DatasetCard.from_json(storage.read_bytes(CARD_FILE).decode())
+        known = {s.file: s.sha256 for s in previous.shards}
     storage.makedirs("data")
     storage.remove_temporaries("data")
 

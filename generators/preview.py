@@ -34,11 +34,14 @@ def _tile(pixels: np.ndarray, caption: str, recipe: Recipe, row: dict) -> np.nda
     resized = cv2.resize(pixels, (w, h), interpolation=cv2.INTER_NEAREST if scale >= 1 else cv2.INTER_AREA)
     tile = np.full((TILE + CAPTION, TILE, 3), 255, np.uint8)
     tile[:h, :w] = resized
-    cv2.putText(tile, caption[:22], (2, TILE + CAPTION - 3), cv2.FONT_HERSHEY_PLAIN, 0.8, (0, 0, 0), 1, cv2.LINE_AA)
+    cv2.putText(tile, caption[:22], (2, TILE + CAPTION - 3), cv2.FONT_HERSHEY_PLAIN, 0.8, (0, 0, 0), 1,
+                cv2.LINE_AA)
     return tile
 
 
-def contact_sheet(dataset: Dataset, n: int = 16, column: str | None = None, split: str | None = None) -> np.ndarray:
+def contact_sheet(
+    dataset: Dataset, n: int = 16, column: str | None = None, split: str | None = None
+) -> np.ndarray:
     """A grid of ``n`` samples spread evenly over the chosen split (or all splits)."""
     images = [name for name, f in dataset.features.items() if isinstance(f, Image)]
     if column is None:

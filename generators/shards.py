@@ -17,7 +17,7 @@ from typing import Any
 import pyarrow as pa
 import pyarrow.parquet as pq
 
-from generators.features import Feature, arrow_schema
+from generators.features import Feature, Value, arrow_schema, leaf_paths
 from generators.recipe import Sample, ShardSpec
 from generators.storage import Storage
 
@@ -66,15 +66,15 @@ def write_shard(
     """Encode ``samples`` and write them as ``spec.filename``, atomically; checks the row count."""
     schema = shard_schema(features, meta)
     names = list(features)
-    media = [n for n in names if features[n].media]
-    plain = [n for n in names if not features[n].media]
+    media = [p for n in names if features[n].media for p in leaf_paths(n, features[n])]
+    plain = [p for n in names if not features[n].media for p in leaf_paths(n, features[n])]
     categories: Counter[str] = Counter()
     rows = 0
     storage.makedirs(spec.filename.rpartition("/")[0])
     with storage.atomic_output(spec.filename) as stream:
         writer = pq.ParquetWriter(
-            stream, schema, compression={n: ("none" if n in media else "zstd") for n in names},
-            use_dictionary=plain, write_statistics=plain,
+            stream, schema, compression={**dict.fromkeys(media, "none"), **dict.fromkeys(plain, "zstd")},
+            use_dictionary=[n for n in names if isinstance(features[n], Value)], write_statistics=plain,
         )
         columns: dict[str, list] = {n: [] for n in names}
         pending = 0

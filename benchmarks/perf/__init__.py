@@ -1,1 +1,28 @@
-"""benchmarks/perf."""
+"""The performance suite behind ``mvbench perf``: each case measures and returns figures.
+
+A case is a function ``run(quick: bool) -> list[Figure]`` registered below by name (imported on
+first use). Figures go in benchmarks/PERF.md with the command, the machine and the date; tests
+never assert timings.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+from generators.registry import Registry
+
+
+@dataclass(frozen=True)
+class Figure:
+    case: str
+    name: str
+    value: float
+    unit: str
+    target: str = ""  # the issue's target, e.g. "< 20 ms median"
+
+    def row(self) -> str:
+        return f"| {self.case} | {self.name} | {self.value:.4g} {self.unit} | {self.target or '-'} |"
+
+
+CASES: Registry = Registry("perf case")
+CASES.register("shards", "benchmarks.perf.shards:run")

@@ -103,7 +103,7 @@ class Toy(Recipe):
                 depth = np.where(mask > 0, distance, 0.0).astype(np.float32)
                 cos, sin = np.cos(angle), np.sin(angle)
                 R = np.array([[cos, -sin, 0.0], [sin, cos, 0.0], [0.0, 0.0, 1.0]])
-                t = np.array([(centre[0] - s / 2) * distance / s, (centre[1] - s / 2) * distance / s, distance])
+                t = np.array([*((centre - s / 2) * distance / s), distance])
                 if config.delay:
                     time.sleep(config.delay)
                 yield {"image": image, "mask": mask * 255, "depth": depth, "R": R, "t": t,
