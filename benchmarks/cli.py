@@ -1,31 +1,21 @@
-"""``mvbench``: benchmarks of mvsuite. For now the performance suite (``mvbench perf``);
-the method runner and leaderboard commands arrive with the benchmark harness."""
+"""``mvbench``: run baselines on fixed splits, report leaderboard tables, measure performance.
+
+``mvbench list`` imports no torch: the registries hold lazy references.
+"""
 
 from __future__ import annotations
 
 import argparse
 import datetime
-import os
-import platform
 import sys
 
+from benchmarks.environment import machine
 from generators.errors import UsageError
 
 
 class _Parser(argparse.ArgumentParser):
     def error(self, message: str) -> None:  # type: ignore[override]
         raise UsageError(f"{message} (see: {self.prog} --help)")
-
-
-def machine() -> str:
-    cpu = platform.processor() or platform.machine()
-    try:
-        with open("/proc/cpuinfo") as f:
-            cpu = next(line.split(":", 1)[1].strip() for line in f if line.startswith("model name"))
-    except (OSError, StopIteration):
-        pass
-    cores = len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else os.cpu_count()
-    return f"{cores} cores, {cpu}, Python {platform.python_version()}"
 
 
 def cmd_perf(args: argparse.Namespace) -> int:
@@ -49,9 +39,77 @@ def cmd_perf(args: argparse.Namespace) -> int:
     return 0
 
 
+def cmd_list(args: argparse.Namespace) -> int:
+    from benchmarks.registry import DATASETS, METHODS, methods_for
+
+    datasets = DATASETS.names()
+    if not datasets:
+        print("no benchmark datasets registered yet (they arrive with their recipes)")
+    width = max([len(m) for m in METHODS.names()] + [6])
+    print(f"{'method':<{width}}  " + "  ".join(datasets))
+    for method in METHODS.names():
+        marks = ["x".center(len(d)) if method in methods_for(d) else "-".center(len(d)) for d in datasets]
+        print(f"{method:<{width}}  " + "  ".join(marks))
+    for name in datasets:
+        d = DATASETS.get(name)
+        pinned = ", ".join(f"{p} {f[:12]}" for p, f in d.fingerprints.items()) or "none pinned"
+        print(f"  {name}: recipe {d.recipe}, headline {d.headline}, metrics {', '.join(d.metrics)}; {pinned}")
+    return 0
+
+
+def _seeds(text: str) -> list[int]:
+    try:
+        seeds = [int(s) for s in text.split(",") if s.strip()]
+    except ValueError as exc:
+        raise UsageError(f"--seeds must be comma-separated integers, got {text!r}") from exc
+    if not seeds or len(set(seeds)) != len(seeds):
+        raise UsageError(f"--seeds needs distinct integers, got {text!r}")
+    return seeds
+
+
+def cmd_run(args: argparse.Namespace) -> int:
+    from benchmarks.progress import TrainProgress
+    from benchmarks.registry import DATASETS, METHODS, methods_for
+    from benchmarks.runner import Interrupted, RunConfig, run
+
+    METHODS.get(args.method)  # an unknown method is a usage error before anything happens
+    datasets = [args.dataset] if args.dataset else [d for d in DATASETS.names() if args.method in methods_for(d)]
+    if not datasets:
+        raise UsageError(f"no benchmark dataset is registered for {args.method!r}")
+    for dataset in datasets:
+        DATASETS.get(dataset)
+        for seed in _seeds(args.seeds):
+            cfg = RunConfig(args.method, dataset, args.preset, seed, args.steps, args.eval_every,
+                            args.device, args.workers, args.out)
+            progress = TrainProgress(f"{args.method} {dataset} seed {seed}", quiet=args.quiet)
+            try:
+                path = run(cfg, resume=args.resume, log=lambda m: print(m, file=sys.stderr), progress=progress)
+            except Interrupted as exc:
+                print(f"mvbench: {exc}", file=sys.stderr)
+                return 130
+            print(f"wrote {path}")
+    return 0
+
+
 def build_parser() -> argparse.ArgumentParser:
-    parser = _Parser(prog="mvbench", description="Benchmarks of mvsuite.")
+    parser = _Parser(prog="mvbench", description="Run baselines, report leaderboards, measure speed.")
     sub = parser.add_subparsers(dest="command", required=True, parser_class=_Parser)
+    p = sub.add_parser("list", help="the method x dataset matrix")
+    p.set_defaults(func=cmd_list)
+
+    p = sub.add_parser("run", help="train, select on val_ic, evaluate test_ic/test_cc, write records")
+    p.add_argument("--method", required=True)
+    p.add_argument("--dataset", help="a benchmark dataset (default: every one the method is registered for)")
+    p.add_argument("--preset", default="tiny", choices=("tiny", "small", "paper"))
+    p.add_argument("--seeds", default="0", help="comma-separated seeds (default: 0)")
+    p.add_argument("--steps", type=int, help="training steps (default: the method's)")
+    p.add_argument("--eval-every", type=int, help="validate every N steps (default: steps/10)")
+    p.add_argument("--device", default="auto", help="auto, cpu or cuda[:N] (default: auto)")
+    p.add_argument("--workers", type=int, default=0, help="DataLoader workers (default: 0)")
+    p.add_argument("--out", default="runs", help="folder for records and checkpoints (default: runs)")
+    p.add_argument("--resume", action="store_true", help="continue from the last checkpoint")
+    p.add_argument("--quiet", action="store_true")
+    p.set_defaults(func=cmd_run)
     p = sub.add_parser("perf", help="run the performance suite and print a PERF.md table")
     p.add_argument("--case", action="append", help="only this case (repeatable)")
     p.add_argument("--quick", action="store_true", help="smaller sizes, for a smoke run")

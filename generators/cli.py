@@ -100,6 +100,31 @@ def cmd_preview(args: argparse.Namespace) -> int:
     return 0
 
 
+def cmd_assets_list(args: argparse.Namespace) -> int:
+    from assets.procedural import CATEGORIES, category_spec
+
+    for name in CATEGORIES:
+        spec = category_spec(name)
+        low, high = spec.size_range
+        print(f"{name:<12} {low:g}-{high:g} m along {spec.size_axis}")
+    return 0
+
+
+def cmd_assets_preview(args: argparse.Namespace) -> int:
+    from assets.procedural import CATEGORIES
+    from assets.procedural.preview import contact_sheet
+    from generators.media import encode_png
+
+    if args.category not in CATEGORIES:
+        raise UsageError(f"unknown category {args.category!r} (see: mvgen assets list)")
+    if not 1 <= args.n <= 400:
+        raise UsageError(f"--n must be between 1 and 400, got {args.n}")
+    sheet = contact_sheet(args.category, n=args.n, seed=args.seed, size=args.size)
+    _write_png(args.out, encode_png(sheet))
+    print(f"wrote {args.out} ({args.n} {args.category} instances)")
+    return 0
+
+
 def _write_png(path: str, data: bytes) -> None:
     target = Path(path)
     if not target.parent.is_dir():
@@ -158,6 +183,18 @@ def build_parser(argv: list[str]) -> argparse.ArgumentParser:
     p.add_argument("--column", help="image column (default: the first)")
     p.add_argument("--split", help="only this split")
     p.set_defaults(func=cmd_preview)
+
+    assets = sub.add_parser("assets", help="the procedural object library")
+    asub = assets.add_subparsers(dest="assets_command", required=True, parser_class=_Parser)
+    p = asub.add_parser("list", help="categories with their real-world size ranges")
+    p.set_defaults(func=cmd_assets_list)
+    p = asub.add_parser("preview", help="a contact sheet of instances of one category")
+    p.add_argument("--category", required=True)
+    p.add_argument("--n", type=int, default=16, help="instances 0..n-1 (default: 16)")
+    p.add_argument("--seed", type=int, default=0)
+    p.add_argument("--size", type=int, default=128, help="tile size in pixels (default: 128)")
+    p.add_argument("--out", required=True, help="PNG file to write")
+    p.set_defaults(func=cmd_assets_preview)
     return parser
 
 
@@ -169,6 +206,13 @@ def main(argv: list[str] | None = None) -> int:
         args = build_parser(argv).parse_args(argv)
         return args.func(args)
     except UsageError as exc:
+        print(f"mvgen: error: {exc}", file=sys.stderr)
+        return 2
+    except ValueError as exc:
+        from assets.procedural.errors import AssetError
+
+        if not isinstance(exc, AssetError):
+            raise
         print(f"mvgen: error: {exc}", file=sys.stderr)
         return 2
     except KeyboardInterrupt:

@@ -17,13 +17,27 @@ def _isolated_home(tmp_path_factory, monkeypatch):
     monkeypatch.setenv("MVSUITE_HOME", str(tmp_path_factory.getbasetemp() / "mvsuite-home"))
 
 
-@pytest.fixture(scope="session", autouse=True)
-def toy_registered():
+# The toy recipe's tiny preset at seed 0: a change here is a change of the format or the recipe.
+TOY_TINY_FINGERPRINT = "ae99285b685b8deaacaaf4059752e480289703d68b1e1b2d4753152e52db198f"
+
+
+def _register_test_entries() -> None:
+    """The toy recipe, a toy benchmark dataset and a trainable test method. At import time, so
+    that tests parametrised over the registries see them when they are collected."""
+    from benchmarks.registry import DATASETS, METHODS, BenchmarkDataset, MethodEntry
     from generators.datasets import RECIPES
 
     RECIPES.register("toy", TOY_REF)
-    yield
-    RECIPES.unregister("toy")
+    DATASETS.register("toy", BenchmarkDataset(
+        name="toy", recipe="toy", inputs=("image",), label="centre", label_kind="vector",
+        metrics=("pixel_err",), headline="pixel_err", fingerprints={"tiny": TOY_TINY_FINGERPRINT},
+        context_range=(1, 2), eval_context=2, targets=1, tasks_per_batch=4))
+    METHODS.register("linear-test", MethodEntry(
+        "linear-test", "tests.benchmarks.linear_method:LinearMethod", datasets=("toy",),
+        smoke={"lr": 1e-2}, steps=6))
+
+
+_register_test_entries()
 
 
 @pytest.fixture(scope="session")

@@ -1,0 +1,158 @@
+"""Episodes: seeded batches of tasks (a task is one object) with context and target sets.
+
+`TaskIndex` holds one split's needed columns in memory undecoded (PNG bytes, labels), grouped by
+task; images are decoded only for the rows an episode picks. A training batch is a pure function
+of (seed, step), so a DataLoader with any number of workers, or a resumed run, sees the same
+batches. Evaluation episodes are fixed per (split, task) and never depend on training.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Iterator, Sequence
+from dataclasses import dataclass
+
+import numpy as np
+import torch
+
+from baselines.api import Batch
+from generators.dataset import Dataset
+from generators.errors import UsageError
+from generators.features import Image
+
+EVAL_SEED = 2**31 - 1  # the evaluation episodes' own stream, apart from every training seed
+
+
+@dataclass
+class Episode:
+    """A batch in numpy before it becomes tensors; hooks edit it in place."""
+
+    context_x: np.ndarray  # (B, K, C, H, W) float32
+    context_y: np.ndarray  # (B, K, D) float32
+    target_x: np.ndarray
+    target_y: np.ndarray
+
+    def to_batch(self) -> Batch:
+        return Batch(*(torch.from_numpy(np.ascontiguousarray(a)) for a in
+                       (self.context_x, self.context_y, self.target_x, self.target_y)))
+
+
+Hook = Callable[[Episode, np.random.Generator, int], None]
+
+
+class TaskIndex:
+    """One split, grouped into tasks, with the input and label columns held undecoded."""
+
+    def __init__(self, dataset: Dataset, split: str, inputs: Sequence[str], label: str,
+                 task_key: Sequence[str] = ("category", "object")) -> None:
+        for name in inputs:
+            if not isinstance(dataset.features.get(name), Image):
+                raise UsageError(f"{name!r} is not an image column of {dataset.card.name}")
+        table = dataset.read_table(split, [*inputs, label, *task_key])
+        self.inputs = list(inputs)
+        self._media = {n: table.column(n).combine_chunks().field("bytes") for n in inputs}
+        labels = np.asarray(table.column(label).to_pylist(), dtype=np.float32)
+        self.labels = labels.reshape(len(labels), -1)
+        self._decode = {n: dataset.features[n].decode for n in inputs}
+        keys = list(zip(*(table.column(k).to_pylist() for k in task_key), strict=True))
+        groups: dict[tuple, list[int]] = {}
+        for row, key in enumerate(keys):
+            groups.setdefault(key, []).append(row)
+        self.task_keys = sorted(groups)
+        self.tasks = [np.asarray(groups[k]) for k in self.task_keys]
+
+    def __len__(self) -> int:
+        return len(self.tasks)
+
+    def images(self, rows: np.ndarray) -> np.ndarray:
+        """(N, C, H, W) float32 in [0, 1], the input columns stacked on the channel axis."""
+        planes = []
+        for name in self.inputs:
+            column = self._media[name]
+            pixels = np.stack([self._decode[name]({"bytes": column[int(r)].as_py()}) for r in rows.ravel()])
+            if pixels.ndim == 3:
+                pixels = pixels[:, None]
+            else:
+                pixels = pixels.transpose(0, 3, 1, 2)
+            scale = 65535.0 if pixels.dtype == np.uint16 else 255.0
+            planes.append(pixels.astype(np.float32) / scale)
+        out = np.concatenate(planes, axis=1)
+        return out.reshape(*rows.shape, *out.shape[1:])
+
+    def episode(self, tasks: Sequence[int], k: int, t: int, rng: np.random.Generator) -> Episode:
+        """K context and T target rows of each task, drawn without replacement."""
+        picks = []
+        for task in tasks:
+            rows = self.tasks[task]
+            if len(rows) < k + 1:
+                raise UsageError(f"task {self.task_keys[task]} has {len(rows)} samples; K={k} needs {k + 1}")
+            chosen = rng.permutation(rows)
+            targets = chosen[k:k + t]
+            if len(targets) < t:  # small objects: targets repeat, contexts never do
+                targets = np.concatenate([targets, rng.choice(chosen[k:], t - len(targets))])
+            picks.append(np.concatenate([chosen[:k], targets]))
+        rows = np.stack(picks)
+        x, y = self.images(rows), self.labels[rows]
+        return Episode(x[:, :k], y[:, :k], x[:, k:], y[:, k:])
+
+
+def step_rng(seed: int, step: int) -> np.random.Generator:
+    return np.random.default_rng(np.random.SeedSequence(seed, spawn_key=(step,)))
+
+
+class TrainEpisodes(torch.utils.data.Dataset):
+    """Map-style: item i is the batch of training step ``start + i``, a pure function of (seed, step)."""
+
+    def __init__(self, index: TaskIndex, seed: int, steps: int, tasks_per_batch: int,
+                 context_range: tuple[int, int], targets: int, hooks: Sequence[Hook] = (),
+                 start: int = 0) -> None:
+        if tasks_per_batch > len(index):
+            tasks_per_batch = len(index)
+        self.index, self.seed, self.start, self.stop = index, seed, start, steps
+        self.tasks_per_batch, self.context_range, self.targets = tasks_per_batch, context_range, targets
+        self.hooks = list(hooks)
+
+    def __len__(self) -> int:
+        return max(0, self.stop - self.start)
+
+    def __getitem__(self, i: int) -> Batch:
+        step = self.start + i
+        rng = step_rng(self.seed, step)
+        tasks = rng.choice(len(self.index), self.tasks_per_batch, replace=False)
+        k = int(rng.integers(self.context_range[0], self.context_range[1] + 1))
+        episode = self.index.episode(tasks, k, self.targets, rng)
+        for hook in self.hooks:
+            hook(episode, rng, step)
+        return episode.to_batch()
+
+
+def train_loader(episodes: TrainEpisodes, workers: int = 0) -> torch.utils.data.DataLoader:
+    # Its own generator: creating the iterator must not draw from the global torch RNG, which the
+    # runner checkpoints (batches themselves depend only on (seed, step)).
+    return torch.utils.data.DataLoader(episodes, batch_size=None, shuffle=False, num_workers=workers,
+                                       generator=torch.Generator().manual_seed(0))
+
+
+def eval_batches(index: TaskIndex, k: int, targets: int, tasks_per_batch: int) -> Iterator[Batch]:
+    """The fixed evaluation episodes of a split: every task once, its draw seeded by its number.
+    A generator, so evaluating a large split holds one batch of decoded images at a time."""
+    for first in range(0, len(index), tasks_per_batch):
+        group = range(first, min(first + tasks_per_batch, len(index)))
+        parts = [index.episode([task], k, targets, step_rng(EVAL_SEED, task)) for task in group]
+        yield Episode(*(np.concatenate([getattr(p, f) for p in parts]) for f in
+                        ("context_x", "context_y", "target_x", "target_y"))).to_batch()
+
+
+@dataclass(frozen=True)
+class TaskAugmentation:
+    """Task augmentation: one label offset per task, drawn from a discrete set, added to its context
+    and target labels alike (Rajendran et al. 2020); angles wrap at ``period``."""
+
+    offsets: tuple[tuple[float, ...], ...]  # the candidate offsets (each of the label's dimension)
+    period: float | None = None
+
+    def __call__(self, episode: Episode, rng: np.random.Generator, step: int) -> None:
+        choice = rng.integers(0, len(self.offsets), size=episode.context_y.shape[0])
+        offset = np.asarray(self.offsets, dtype=np.float32)[choice][:, None, :]
+        for name in ("context_y", "target_y"):
+            value = getattr(episode, name) + offset
+            setattr(episode, name, np.remainder(value, self.period) if self.period else value)

@@ -1,0 +1,64 @@
+import numpy as np
+import pytest
+import torch
+
+from benchmarks.episodes import Episode, TaskAugmentation, TaskIndex, TrainEpisodes, eval_batches, train_loader
+from generators.dataset import open_dataset
+
+
+@pytest.fixture(scope="module")
+def index(toy_dataset):
+    return TaskIndex(open_dataset(toy_dataset), "train", ["image"], "centre")
+
+
+def test_tasks_are_objects(index):
+    assert len(index) == 8  # 4 categories x 2 training objects
+    assert all(len(rows) == 3 for rows in index.tasks)
+    assert index.labels.shape == (24, 2)
+    x = index.images(np.array([0, 1]))
+    assert x.shape == (2, 3, 32, 32) and x.dtype == np.float32 and 0 <= x.min() and x.max() <= 1
+
+
+def test_batches_are_a_function_of_seed_and_step(index):
+    a = TrainEpisodes(index, seed=3, steps=6, tasks_per_batch=4, context_range=(1, 2), targets=1)
+    b = TrainEpisodes(index, seed=3, steps=6, tasks_per_batch=4, context_range=(1, 2), targets=1, start=4)
+    assert len(b) == 2
+    for field in ("context_x", "context_y", "target_x", "target_y"):
+        assert torch.equal(getattr(a[4], field), getattr(b[0], field))
+    other = TrainEpisodes(index, seed=4, steps=6, tasks_per_batch=4, context_range=(1, 2), targets=1)
+    assert not torch.equal(a[0].context_y, other[0].context_y) or not torch.equal(a[1].context_y, other[1].context_y)
+    many = TrainEpisodes(index, seed=3, steps=20, tasks_per_batch=4, context_range=(1, 2), targets=1)
+    ks = {many[i].context_x.shape[1] for i in range(20)}
+    assert ks <= {1, 2} and len(ks) == 2  # K drawn per batch from the range
+
+
+def test_dataloader_workers_give_the_same_batches(index):
+    episodes = TrainEpisodes(index, seed=0, steps=4, tasks_per_batch=3, context_range=(1, 2), targets=1)
+    serial = [b.context_y for b in train_loader(episodes, workers=0)]
+    parallel = [b.context_y for b in train_loader(episodes, workers=2)]
+    assert all(torch.equal(s, p) for s, p in zip(serial, parallel, strict=True))
+
+
+def test_context_and_target_rows_are_disjoint(index):
+    rng = np.random.default_rng(0)
+    ep = index.episode([0, 1], k=2, t=1, rng=rng)
+    for task in range(2):
+        context = {tuple(v) for v in ep.context_y[task]}
+        assert tuple(ep.target_y[task, 0]) not in context
+
+
+def test_eval_episodes_cover_every_task_and_are_fixed(toy_dataset):
+    index = TaskIndex(open_dataset(toy_dataset), "test_cc", ["image"], "centre")
+    first = list(eval_batches(index, k=2, targets=1, tasks_per_batch=3))
+    again = list(eval_batches(index, k=2, targets=1, tasks_per_batch=3))
+    assert sum(b.context_x.shape[0] for b in first) == len(index) == 4
+    assert all(torch.equal(a.target_y, b.target_y) for a, b in zip(first, again, strict=True))
+
+
+def test_task_augmentation_shifts_context_and_target_together():
+    y = np.zeros((3, 2, 1), np.float32)
+    ep = Episode(np.zeros((3, 2, 1, 2, 2)), y.copy(), np.zeros((3, 1, 1, 2, 2)), np.zeros((3, 1, 1), np.float32))
+    TaskAugmentation(offsets=((0.5,), (1.0,), (1.5,)), period=1.25)(ep, np.random.default_rng(1), 0)
+    for task in range(3):
+        assert np.all(ep.context_y[task] == ep.target_y[task, 0])
+        assert float(ep.context_y[task, 0, 0]) in {0.5, 1.0, 0.25}  # 1.5 wraps at 1.25

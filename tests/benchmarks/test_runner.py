@@ -1,0 +1,73 @@
+"""The runner end to end on the toy benchmark: generation on demand, records, resume."""
+
+import json
+
+import numpy as np
+import pytest
+
+from benchmarks.episodes import TaskIndex, eval_batches
+from benchmarks.registry import DATASETS, METHODS, methods_for
+from benchmarks.runner import Interrupted, RunConfig, ensure_dataset, run
+from generators.errors import UsageError
+from tests.conftest import TOY_TINY_FINGERPRINT
+
+
+def test_tiny_presets_reproduce_their_pinned_fingerprints(tmp_path, monkeypatch):
+    monkeypatch.setenv("MVSUITE_HOME", str(tmp_path))
+    for name in DATASETS.names():
+        bench = DATASETS.get(name)
+        if "tiny" in bench.fingerprints:
+            assert ensure_dataset(bench, "tiny", log=lambda m: None).card.fingerprint == bench.fingerprints["tiny"]
+    assert DATASETS.get("toy").fingerprints["tiny"] == TOY_TINY_FINGERPRINT
+
+
+def test_context_mean_record_matches_a_direct_computation(tmp_path, monkeypatch):
+    monkeypatch.setenv("MVSUITE_HOME", str(tmp_path / "home"))
+    messages = []
+    path = run(RunConfig("context-mean", "toy", out=str(tmp_path / "runs")), log=messages.append)
+    assert any("generating it" in m for m in messages)
+    record = json.loads(path.read_text())
+    assert record["fingerprint"] == TOY_TINY_FINGERPRINT and record["preset"] == "tiny"
+    assert set(record["metrics"]) == {"val_ic", "test_ic", "test_cc"}
+    assert record["headline"] == "pixel_err" and record["metric_info"]["pixel_err"]["higher_is_better"] is False
+
+    bench = DATASETS.get("toy")
+    dataset = ensure_dataset(bench, "tiny", log=lambda m: None)
+    index = TaskIndex(dataset, "test_cc", ["image"], "centre")
+    errors = []
+    for batch in eval_batches(index, bench.eval_context, bench.targets, bench.tasks_per_batch):
+        mean = batch.context_y.numpy().mean(axis=1, keepdims=True)
+        errors.append(np.linalg.norm(batch.target_y.numpy() - mean, axis=-1).ravel())
+    assert record["metrics"]["test_cc"]["pixel_err"] == pytest.approx(float(np.concatenate(errors).mean()))
+
+
+def test_records_are_not_overwritten_without_resume(tmp_path, monkeypatch):
+    monkeypatch.setenv("MVSUITE_HOME", str(tmp_path / "home"))
+    cfg = RunConfig("context-mean", "toy", out=str(tmp_path / "runs"))
+    run(cfg, log=lambda m: None)
+    with pytest.raises(UsageError, match="exists"):
+        run(cfg, log=lambda m: None)
+
+
+def test_sigterm_checkpoints_and_resume_matches_an_uninterrupted_run(tmp_path, monkeypatch):
+    monkeypatch.setenv("MVSUITE_HOME", str(tmp_path / "home"))
+    whole = run(RunConfig("linear-test", "toy", steps=6, eval_every=2, out=str(tmp_path / "a")), log=lambda m: None)
+    cut = RunConfig("linear-test", "toy", steps=6, eval_every=2, out=str(tmp_path / "b"),
+                    hparams={"sigterm_at": 3})
+    with pytest.raises(Interrupted, match="step 3"):
+        run(cut, log=lambda m: None)
+    assert (cut.checkpoint_dir() / "last.pt").exists() and not cut.record_path().exists()
+    resumed = run(cut, resume=True, log=lambda m: None)
+    a, b = json.loads(whole.read_text()), json.loads(resumed.read_text())
+    assert a["metrics"] == b["metrics"] and a["config"]["best_step"] == b["config"]["best_step"]
+    assert a["metrics"]["test_ic"]["pixel_err"] > 0
+
+
+@pytest.mark.parametrize("method,dataset", [(m, d) for d in DATASETS.names() for m in methods_for(d)])
+def test_every_registered_pair_trains_and_evaluates(method, dataset, tmp_path, monkeypatch):
+    monkeypatch.setenv("MVSUITE_HOME", str(tmp_path / "home"))
+    entry = METHODS.get(method)
+    path = run(RunConfig(method, dataset, steps=min(entry.steps, 3), out=str(tmp_path / "runs"),
+                         hparams=dict(entry.smoke)), log=lambda m: None)
+    record = json.loads(path.read_text())
+    assert all(np.isfinite(v) for split in record["metrics"].values() for v in split.values())
