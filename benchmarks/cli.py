@@ -7,6 +7,7 @@ from __future__ import annotations
 
 import argparse
 import datetime
+import os
 import sys
 
 from benchmarks.environment import machine
@@ -25,8 +26,12 @@ def cmd_perf(args: argparse.Namespace) -> int:
     cases = [(name, CASES.get(name)) for name in names]
     flags = (" --quick" if args.quick else "") + "".join(f" --case {n}" for n in args.case or [])
     command = f"mvbench perf{flags}"
-    header = [f"`{command}` — {datetime.date.today().isoformat()} — {machine()}", "",
-              "| case | measure | value | target |", "| --- | --- | --- | --- |"]
+    header = [
+        f"`{command}` — {datetime.date.today().isoformat()} — {machine()}",
+        "",
+        "| case | measure | value | target |",
+        "| --- | --- | --- | --- |",
+    ]
     print("\n".join(header), flush=True)
     rows = []
     for _name, run in cases:
@@ -73,22 +78,76 @@ def cmd_run(args: argparse.Namespace) -> int:
     from benchmarks.runner import Interrupted, RunConfig, run
 
     METHODS.get(args.method)  # an unknown method is a usage error before anything happens
-    datasets = [args.dataset] if args.dataset else [d for d in DATASETS.names() if args.method in methods_for(d)]
+    datasets = (
+        [args.dataset] if args.dataset else [d for d in DATASETS.names() if args.method in methods_for(d)]
+    )
     if not datasets:
         raise UsageError(f"no benchmark dataset is registered for {args.method!r}")
     for dataset in datasets:
         DATASETS.get(dataset)
         for seed in _seeds(args.seeds):
-            cfg = RunConfig(args.method, dataset, args.preset, seed, args.steps, args.eval_every,
-                            args.device, args.workers, args.out)
+            cfg = RunConfig(
+                args.method,
+                dataset,
+                args.preset,
+                seed,
+                args.steps,
+                args.eval_every,
+                args.device,
+                args.workers,
+                args.out,
+            )
             progress = TrainProgress(f"{args.method} {dataset} seed {seed}", quiet=args.quiet)
             try:
-                path = run(cfg, resume=args.resume, log=lambda m: print(m, file=sys.stderr), progress=progress)
+                path = run(
+                    cfg, resume=args.resume, log=lambda m: print(m, file=sys.stderr), progress=progress
+                )
             except Interrupted as exc:
                 print(f"mvbench: {exc}", file=sys.stderr)
                 return 130
             print(f"wrote {path}")
     return 0
+
+
+def _record_files(paths: list[str]) -> list[str]:
+    from pathlib import Path
+
+    files = []
+    for given in paths:
+        path = Path(given)
+        if path.is_dir():
+            files += sorted(str(p) for p in path.rglob("*.json") if ".ckpt" not in p.parent.name)
+        elif path.exists():
+            files.append(str(path))
+        else:
+            raise UsageError(f"no such record file or folder: {given}")
+    if not files:
+        raise UsageError("no result records found in " + ", ".join(paths))
+    return files
+
+
+def cmd_report(args: argparse.Namespace) -> int:
+    from benchmarks.registry import DATASETS, METHODS
+    from leaderboard.page import write_report
+    from leaderboard.records import load_records
+    from leaderboard.validate import validate
+
+    pinned = {
+        (name, preset): fp
+        for name in DATASETS.names()
+        for preset, fp in DATASETS.get(name).fingerprints.items()
+    }
+    accepted, rejected = validate(load_records(_record_files(args.runs)), set(METHODS.names()), pinned)
+    for path, reason in rejected:
+        print(f"rejected {path}: {reason}", file=sys.stderr)
+    if not accepted:
+        raise UsageError(f"all {len(rejected)} records were rejected; no tables written")
+    try:
+        written = write_report(accepted, args.out)
+    except (OSError, ValueError) as exc:
+        raise UsageError(f"cannot write the report to {args.out}: {exc}") from exc
+    print(f"{len(accepted)} records accepted, {len(rejected)} rejected; wrote {', '.join(written)}")
+    return 1 if rejected and args.strict else 0
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -110,6 +169,12 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--resume", action="store_true", help="continue from the last checkpoint")
     p.add_argument("--quiet", action="store_true")
     p.set_defaults(func=cmd_run)
+
+    p = sub.add_parser("report", help="validate result records and write the leaderboard tables")
+    p.add_argument("runs", nargs="+", help="record files or folders (searched recursively)")
+    p.add_argument("--out", default="leaderboard", help="folder for README.md, CSVs, index.html")
+    p.add_argument("--strict", action="store_true", help="exit 1 if any record was rejected")
+    p.set_defaults(func=cmd_report)
     p = sub.add_parser("perf", help="run the performance suite and print a PERF.md table")
     p.add_argument("--case", action="append", help="only this case (repeatable)")
     p.add_argument("--quick", action="store_true", help="smaller sizes, for a smoke run")
@@ -120,6 +185,8 @@ def build_parser() -> argparse.ArgumentParser:
 
 def main(argv: list[str] | None = None) -> int:
     argv = sys.argv[1:] if argv is None else list(argv)
+    if os.getcwd() not in sys.path:
+        sys.path.append(os.getcwd())  # methods and recipes given as module:Class may live here
     try:
         args = build_parser().parse_args(argv)
         return args.func(args)

@@ -8,9 +8,12 @@ batches. Evaluation episodes are fixed per (split, task) and never depend on tra
 
 from __future__ import annotations
 
+import os
 from collections.abc import Callable, Iterator, Sequence
+from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass
 
+import cv2
 import numpy as np
 import torch
 
@@ -20,6 +23,26 @@ from generators.errors import UsageError
 from generators.features import Image
 
 EVAL_SEED = 2**31 - 1  # the evaluation episodes' own stream, apart from every training seed
+_POOLS: dict[int, ThreadPoolExecutor] = {}
+
+
+def _decode_pool() -> ThreadPoolExecutor:
+    """One decoding pool per process: a DataLoader worker forked from us has no pool threads."""
+    pid = os.getpid()
+    if pid not in _POOLS:
+        _POOLS[pid] = ThreadPoolExecutor(max(1, min(4, os.cpu_count() or 1)), thread_name_prefix="decode")
+    return _POOLS[pid]
+
+
+def _imdecode(data: bytes) -> np.ndarray:
+    """PNG bytes -> (C, H, W) RGB(A) or grey, contiguous, in the PNG's bit depth."""
+    pixels = cv2.imdecode(np.frombuffer(data, np.uint8), cv2.IMREAD_UNCHANGED)
+    if pixels is None:
+        raise ValueError("not a PNG image")
+    if pixels.ndim == 2:
+        return pixels[None]
+    order = [2, 1, 0, 3][: pixels.shape[2]]  # OpenCV decodes BGR(A)
+    return np.ascontiguousarray(pixels[..., order].transpose(2, 0, 1))
 
 
 @dataclass
@@ -32,8 +55,12 @@ class Episode:
     target_y: np.ndarray
 
     def to_batch(self) -> Batch:
-        return Batch(*(torch.from_numpy(np.ascontiguousarray(a)) for a in
-                       (self.context_x, self.context_y, self.target_x, self.target_y)))
+        return Batch(
+            *(
+                torch.from_numpy(np.ascontiguousarray(a))
+                for a in (self.context_x, self.context_y, self.target_x, self.target_y)
+            )
+        )
 
 
 Hook = Callable[[Episode, np.random.Generator, int], None]
@@ -42,17 +69,26 @@ Hook = Callable[[Episode, np.random.Generator, int], None]
 class TaskIndex:
     """One split, grouped into tasks, with the input and label columns held undecoded."""
 
-    def __init__(self, dataset: Dataset, split: str, inputs: Sequence[str], label: str,
-                 task_key: Sequence[str] = ("category", "object")) -> None:
+    def __init__(
+        self,
+        dataset: Dataset,
+        split: str,
+        inputs: Sequence[str],
+        label: str,
+        task_key: Sequence[str] = ("category", "object"),
+        cache_bytes: int = 2 * 2**30,
+    ) -> None:
         for name in inputs:
             if not isinstance(dataset.features.get(name), Image):
                 raise UsageError(f"{name!r} is not an image column of {dataset.card.name}")
         table = dataset.read_table(split, [*inputs, label, *task_key])
         self.inputs = list(inputs)
+        self.cache_bytes = cache_bytes
+        self._cache: dict[str, dict[int, np.ndarray]] = {n: {} for n in inputs}
+        self._cached_bytes = 0
         self._media = {n: table.column(n).combine_chunks().field("bytes") for n in inputs}
         labels = np.asarray(table.column(label).to_pylist(), dtype=np.float32)
         self.labels = labels.reshape(len(labels), -1)
-        self._decode = {n: dataset.features[n].decode for n in inputs}
         keys = list(zip(*(table.column(k).to_pylist() for k in task_key), strict=True))
         groups: dict[tuple, list[int]] = {}
         for row, key in enumerate(keys):
@@ -63,36 +99,59 @@ class TaskIndex:
     def __len__(self) -> int:
         return len(self.tasks)
 
+    def _decoded(self, name: str, rows: np.ndarray) -> list[np.ndarray]:
+        """(C, H, W) RGB(A) uint8/uint16 arrays of ``rows``, from the cache or decoded now."""
+        cache = self._cache[name]
+        missing = [r for r in dict.fromkeys(rows.tolist()) if r not in cache]
+        fresh: dict[int, np.ndarray] = {}
+        if missing:
+            column = self._media[name]
+            fresh = dict(
+                zip(missing, _decode_pool().map(_imdecode, (column[r].as_py() for r in missing)), strict=True)
+            )
+            for row, pixels in fresh.items():
+                if self._cached_bytes + pixels.nbytes <= self.cache_bytes:
+                    cache[row] = pixels
+                    self._cached_bytes += pixels.nbytes
+        return [cache[r] if r in cache else fresh[r] for r in rows.tolist()]
+
     def images(self, rows: np.ndarray) -> np.ndarray:
-        """(N, C, H, W) float32 in [0, 1], the input columns stacked on the channel axis."""
+        """(*rows.shape, C, H, W) float32 in [0, 1], the input columns stacked on the channel axis.
+
+        The hot path of training. Decoded images are kept (as compact uint8 CHW) up to
+        ``cache_bytes`` per process, because training draws every image many times; PNGs are
+        decoded by OpenCV on a thread pool (imdecode releases the GIL)."""
+        flat = rows.ravel()
         planes = []
         for name in self.inputs:
-            column = self._media[name]
-            pixels = np.stack([self._decode[name]({"bytes": column[int(r)].as_py()}) for r in rows.ravel()])
-            if pixels.ndim == 3:
-                pixels = pixels[:, None]
-            else:
-                pixels = pixels.transpose(0, 3, 1, 2)
-            scale = 65535.0 if pixels.dtype == np.uint16 else 255.0
-            planes.append(pixels.astype(np.float32) / scale)
-        out = np.concatenate(planes, axis=1)
+            pixels = np.stack(self._decoded(name, flat))
+            scale = np.float32(1.0 / (65535.0 if pixels.dtype == np.uint16 else 255.0))
+            planes.append(pixels.astype(np.float32) * scale)
+        out = planes[0] if len(planes) == 1 else np.concatenate(planes, axis=1)
         return out.reshape(*rows.shape, *out.shape[1:])
 
-    def episode(self, tasks: Sequence[int], k: int, t: int, rng: np.random.Generator) -> Episode:
-        """K context and T target rows of each task, drawn without replacement."""
+    def pick(self, tasks: Sequence[int], k: int, t: int, rng: np.random.Generator) -> np.ndarray:
+        """(B, K+T) row numbers: K context then T target rows of each task, drawn without
+        replacement (targets repeat only when a task has fewer than K+T samples)."""
         picks = []
         for task in tasks:
             rows = self.tasks[task]
             if len(rows) < k + 1:
                 raise UsageError(f"task {self.task_keys[task]} has {len(rows)} samples; K={k} needs {k + 1}")
             chosen = rng.permutation(rows)
-            targets = chosen[k:k + t]
-            if len(targets) < t:  # small objects: targets repeat, contexts never do
+            targets = chosen[k : k + t]
+            if len(targets) < t:
                 targets = np.concatenate([targets, rng.choice(chosen[k:], t - len(targets))])
             picks.append(np.concatenate([chosen[:k], targets]))
-        rows = np.stack(picks)
-        x, y = self.images(rows), self.labels[rows]
-        return Episode(x[:, :k], y[:, :k], x[:, k:], y[:, k:])
+        return np.stack(picks)
+
+    def episode(self, tasks: Sequence[int], k: int, t: int, rng: np.random.Generator) -> Episode:
+        return self.load(self.pick(tasks, k, t, rng), k)
+
+    def load(self, rows: np.ndarray, k: int) -> Episode:
+        """Decode the (B, K+T) rows; context and target arrays are each contiguous."""
+        context, target = rows[:, :k], rows[:, k:]
+        return Episode(self.images(context), self.labels[context], self.images(target), self.labels[target])
 
 
 def step_rng(seed: int, step: int) -> np.random.Generator:
@@ -102,9 +161,17 @@ def step_rng(seed: int, step: int) -> np.random.Generator:
 class TrainEpisodes(torch.utils.data.Dataset):
     """Map-style: item i is the batch of training step ``start + i``, a pure function of (seed, step)."""
 
-    def __init__(self, index: TaskIndex, seed: int, steps: int, tasks_per_batch: int,
-                 context_range: tuple[int, int], targets: int, hooks: Sequence[Hook] = (),
-                 start: int = 0) -> None:
+    def __init__(
+        self,
+        index: TaskIndex,
+        seed: int,
+        steps: int,
+        tasks_per_batch: int,
+        context_range: tuple[int, int],
+        targets: int,
+        hooks: Sequence[Hook] = (),
+        start: int = 0,
+    ) -> None:
         if tasks_per_batch > len(index):
             tasks_per_batch = len(index)
         self.index, self.seed, self.start, self.stop = index, seed, start, steps
@@ -114,12 +181,17 @@ class TrainEpisodes(torch.utils.data.Dataset):
     def __len__(self) -> int:
         return max(0, self.stop - self.start)
 
-    def __getitem__(self, i: int) -> Batch:
-        step = self.start + i
+    def rows(self, step: int) -> tuple[np.ndarray, int, np.random.Generator]:
+        """The (B, K+T) rows of training step ``step``, its K, and the rng for its hooks."""
         rng = step_rng(self.seed, step)
         tasks = rng.choice(len(self.index), self.tasks_per_batch, replace=False)
         k = int(rng.integers(self.context_range[0], self.context_range[1] + 1))
-        episode = self.index.episode(tasks, k, self.targets, rng)
+        return self.index.pick(tasks, k, self.targets, rng), k, rng
+
+    def __getitem__(self, i: int) -> Batch:
+        step = self.start + i
+        rows, k, rng = self.rows(step)
+        episode = self.index.load(rows, k)
         for hook in self.hooks:
             hook(episode, rng, step)
         return episode.to_batch()
@@ -128,8 +200,13 @@ class TrainEpisodes(torch.utils.data.Dataset):
 def train_loader(episodes: TrainEpisodes, workers: int = 0) -> torch.utils.data.DataLoader:
     # Its own generator: creating the iterator must not draw from the global torch RNG, which the
     # runner checkpoints (batches themselves depend only on (seed, step)).
-    return torch.utils.data.DataLoader(episodes, batch_size=None, shuffle=False, num_workers=workers,
-                                       generator=torch.Generator().manual_seed(0))
+    return torch.utils.data.DataLoader(
+        episodes,
+        batch_size=None,
+        shuffle=False,
+        num_workers=workers,
+        generator=torch.Generator().manual_seed(0),
+    )
 
 
 def eval_batches(index: TaskIndex, k: int, targets: int, tasks_per_batch: int) -> Iterator[Batch]:
@@ -138,8 +215,12 @@ def eval_batches(index: TaskIndex, k: int, targets: int, tasks_per_batch: int) -
     for first in range(0, len(index), tasks_per_batch):
         group = range(first, min(first + tasks_per_batch, len(index)))
         parts = [index.episode([task], k, targets, step_rng(EVAL_SEED, task)) for task in group]
-        yield Episode(*(np.concatenate([getattr(p, f) for p in parts]) for f in
-                        ("context_x", "context_y", "target_x", "target_y"))).to_batch()
+        yield Episode(
+            *(
+                np.concatenate([getattr(p, f) for p in parts])
+                for f in ("context_x", "context_y", "target_x", "target_y")
+            )
+        ).to_batch()
 
 
 @dataclass(frozen=True)

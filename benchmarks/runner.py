@@ -10,7 +10,6 @@ splits are never used for selection.
 from __future__ import annotations
 
 import datetime
-import json
 import os
 import signal
 import time
@@ -31,9 +30,9 @@ from benchmarks.registry import DATASETS, METHODS, BenchmarkDataset, methods_for
 from generators.dataset import Dataset, open_dataset
 from generators.errors import UsageError
 from generators.registry import resolve
+from leaderboard.records import SCHEMA_VERSION, ResultRecord, write_record
 
 EVAL_SPLITS = ("val_ic", "test_ic", "test_cc")
-RECORD_SCHEMA = "leaderboard.records"
 
 
 class Interrupted(Exception):
@@ -133,13 +132,6 @@ def _save(path: Path, obj: dict[str, Any]) -> None:
     os.replace(tmp, path)
 
 
-def _write_json(path: Path, data: dict[str, Any]) -> None:
-    path.parent.mkdir(parents=True, exist_ok=True)
-    tmp = path.with_name(f".tmp-{path.name}")
-    tmp.write_text(json.dumps(data, indent=2, sort_keys=True) + "\n")
-    os.replace(tmp, path)
-
-
 def run(cfg: RunConfig, resume: bool = False, log=print, progress=None) -> Path:
     """Train, select, evaluate and write the result record; returns the record's path."""
     bench = DATASETS.get(cfg.dataset)
@@ -213,7 +205,7 @@ def run(cfg: RunConfig, resume: bool = False, log=print, progress=None) -> Path:
     eval_start = time.perf_counter()
     metrics = {s: evaluate(method, bench, indexes[s], device) for s in EVAL_SPLITS if s in indexes}
     record = {
-        "schema_version": 1,
+        "schema_version": SCHEMA_VERSION,
         "method": cfg.method, "method_version": type(method).version,
         "dataset": cfg.dataset, "recipe": dataset.card.recipe,
         "recipe_version": dataset.card.recipe_version, "variant": dataset.card.config.get("variant"),
@@ -229,5 +221,6 @@ def run(cfg: RunConfig, resume: bool = False, log=print, progress=None) -> Path:
         "date": datetime.datetime.now(datetime.UTC).isoformat(timespec="seconds"),
         "created_by": f"mvsuite {environment.versions().get('mvsuite', '?')}",
     }
-    _write_json(cfg.record_path(), record)
+    cfg.record_path().parent.mkdir(parents=True, exist_ok=True)
+    write_record(ResultRecord(**record), cfg.record_path())
     return cfg.record_path()

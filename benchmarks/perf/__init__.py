@@ -26,3 +26,6 @@ class Figure:
 
 CASES: Registry = Registry("perf case")
 CASES.register("shards", "benchmarks.perf.shards:run")
+CASES.register("metrics", "benchmarks.perf.metrics:run")
+CASES.register("episodes", "benchmarks.perf.episodes:run")
+CASES.register("assets", "benchmarks.perf.assets:run")

@@ -22,7 +22,9 @@ class LinearMethod(Method):
     def __init__(self, spec, hparams=None, seed=0, device="cpu"):
         super().__init__(spec, hparams, seed, device)
         c = spec.input_shape[0]
-        self.net = torch.nn.Sequential(torch.nn.Dropout(0.2), torch.nn.Linear(c * 16 + spec.label_dim, spec.label_dim))
+        self.net = torch.nn.Sequential(
+            torch.nn.Dropout(0.2), torch.nn.Linear(c * 16 + spec.label_dim, spec.label_dim)
+        )
         self.opt = torch.optim.Adam(self.net.parameters(), lr=self.hparams["lr"])
         self.steps = 0
 
@@ -41,7 +43,7 @@ class LinearMethod(Method):
         self.steps += 1
         if self.steps == self.hparams["sigterm_at"]:
             os.kill(os.getpid(), signal.SIGTERM)
-        return {"loss": float(loss)}
+        return {"loss": float(loss.detach())}
 
     def predict(self, batch: Batch) -> torch.Tensor:
         self.net.eval()

@@ -2,7 +2,14 @@ import numpy as np
 import pytest
 import torch
 
-from benchmarks.episodes import Episode, TaskAugmentation, TaskIndex, TrainEpisodes, eval_batches, train_loader
+from benchmarks.episodes import (
+    Episode,
+    TaskAugmentation,
+    TaskIndex,
+    TrainEpisodes,
+    eval_batches,
+    train_loader,
+)
 from generators.dataset import open_dataset
 
 
@@ -26,7 +33,9 @@ def test_batches_are_a_function_of_seed_and_step(index):
     for field in ("context_x", "context_y", "target_x", "target_y"):
         assert torch.equal(getattr(a[4], field), getattr(b[0], field))
     other = TrainEpisodes(index, seed=4, steps=6, tasks_per_batch=4, context_range=(1, 2), targets=1)
-    assert not torch.equal(a[0].context_y, other[0].context_y) or not torch.equal(a[1].context_y, other[1].context_y)
+    assert not torch.equal(a[0].context_y, other[0].context_y) or not torch.equal(
+        a[1].context_y, other[1].context_y
+    )
     many = TrainEpisodes(index, seed=3, steps=20, tasks_per_batch=4, context_range=(1, 2), targets=1)
     ks = {many[i].context_x.shape[1] for i in range(20)}
     assert ks <= {1, 2} and len(ks) == 2  # K drawn per batch from the range
@@ -57,8 +66,22 @@ def test_eval_episodes_cover_every_task_and_are_fixed(toy_dataset):
 
 def test_task_augmentation_shifts_context_and_target_together():
     y = np.zeros((3, 2, 1), np.float32)
-    ep = Episode(np.zeros((3, 2, 1, 2, 2)), y.copy(), np.zeros((3, 1, 1, 2, 2)), np.zeros((3, 1, 1), np.float32))
+    ep = Episode(
+        np.zeros((3, 2, 1, 2, 2)), y.copy(), np.zeros((3, 1, 1, 2, 2)), np.zeros((3, 1, 1), np.float32)
+    )
     TaskAugmentation(offsets=((0.5,), (1.0,), (1.5,)), period=1.25)(ep, np.random.default_rng(1), 0)
     for task in range(3):
         assert np.all(ep.context_y[task] == ep.target_y[task, 0])
         assert float(ep.context_y[task, 0, 0]) in {0.5, 1.0, 0.25}  # 1.5 wraps at 1.25
+
+
+def test_decode_cache_does_not_change_pixels(toy_dataset):
+    ds = open_dataset(toy_dataset)
+    cached = TaskIndex(ds, "train", ["image"], "centre")
+    uncached = TaskIndex(ds, "train", ["image"], "centre", cache_bytes=0)
+    rows = np.array([[0, 5, 5], [23, 1, 0]])
+    first = cached.images(rows)
+    assert np.array_equal(first, cached.images(rows)) and np.array_equal(first, uncached.images(rows))
+    assert uncached._cached_bytes == 0 and cached._cached_bytes > 0
+    direct = ds.get("train", 5, ["image"])["image"].transpose(2, 0, 1) / 255.0
+    assert np.allclose(first[0, 1], direct)

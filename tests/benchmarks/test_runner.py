@@ -17,7 +17,10 @@ def test_tiny_presets_reproduce_their_pinned_fingerprints(tmp_path, monkeypatch)
     for name in DATASETS.names():
         bench = DATASETS.get(name)
         if "tiny" in bench.fingerprints:
-            assert ensure_dataset(bench, "tiny", log=lambda m: None).card.fingerprint == bench.fingerprints["tiny"]
+            assert (
+                ensure_dataset(bench, "tiny", log=lambda m: None).card.fingerprint
+                == bench.fingerprints["tiny"]
+            )
     assert DATASETS.get("toy").fingerprints["tiny"] == TOY_TINY_FINGERPRINT
 
 
@@ -29,7 +32,9 @@ def test_context_mean_record_matches_a_direct_computation(tmp_path, monkeypatch)
     record = json.loads(path.read_text())
     assert record["fingerprint"] == TOY_TINY_FINGERPRINT and record["preset"] == "tiny"
     assert set(record["metrics"]) == {"val_ic", "test_ic", "test_cc"}
-    assert record["headline"] == "pixel_err" and record["metric_info"]["pixel_err"]["higher_is_better"] is False
+    assert (
+        record["headline"] == "pixel_err" and record["metric_info"]["pixel_err"]["higher_is_better"] is False
+    )
 
     bench = DATASETS.get("toy")
     dataset = ensure_dataset(bench, "tiny", log=lambda m: None)
@@ -51,9 +56,12 @@ def test_records_are_not_overwritten_without_resume(tmp_path, monkeypatch):
 
 def test_sigterm_checkpoints_and_resume_matches_an_uninterrupted_run(tmp_path, monkeypatch):
     monkeypatch.setenv("MVSUITE_HOME", str(tmp_path / "home"))
-    whole = run(RunConfig("linear-test", "toy", steps=6, eval_every=2, out=str(tmp_path / "a")), log=lambda m: None)
-    cut = RunConfig("linear-test", "toy", steps=6, eval_every=2, out=str(tmp_path / "b"),
-                    hparams={"sigterm_at": 3})
+    whole = run(
+        RunConfig("linear-test", "toy", steps=6, eval_every=2, out=str(tmp_path / "a")), log=lambda m: None
+    )
+    cut = RunConfig(
+        "linear-test", "toy", steps=6, eval_every=2, out=str(tmp_path / "b"), hparams={"sigterm_at": 3}
+    )
     with pytest.raises(Interrupted, match="step 3"):
         run(cut, log=lambda m: None)
     assert (cut.checkpoint_dir() / "last.pt").exists() and not cut.record_path().exists()
@@ -67,7 +75,11 @@ def test_sigterm_checkpoints_and_resume_matches_an_uninterrupted_run(tmp_path, m
 def test_every_registered_pair_trains_and_evaluates(method, dataset, tmp_path, monkeypatch):
     monkeypatch.setenv("MVSUITE_HOME", str(tmp_path / "home"))
     entry = METHODS.get(method)
-    path = run(RunConfig(method, dataset, steps=min(entry.steps, 3), out=str(tmp_path / "runs"),
-                         hparams=dict(entry.smoke)), log=lambda m: None)
+    path = run(
+        RunConfig(
+            method, dataset, steps=min(entry.steps, 3), out=str(tmp_path / "runs"), hparams=dict(entry.smoke)
+        ),
+        log=lambda m: None,
+    )
     record = json.loads(path.read_text())
     assert all(np.isfinite(v) for split in record["metrics"].values() for v in split.values())

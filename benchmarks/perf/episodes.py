@@ -1,0 +1,70 @@
+"""Episode loading: images decoded into batches per second, against Hugging Face `datasets`.
+
+Both sides load the same rows of the same shards (128x128 RGB PNG) into float32 arrays of shape
+(B, K+T, 3, H, W): ours through `TaskIndex` + `TrainEpisodes`, the Hugging Face side by loading the
+shards with ``datasets.load_dataset("parquet", ...)`` (its Arrow cache build included, as a user
+would pay it) and indexing them with the row numbers our sampler picked.
+"""
+
+from __future__ import annotations
+
+import tempfile
+import time
+
+import numpy as np
+
+from benchmarks.perf import Figure
+
+
+def run(quick: bool = False) -> list[Figure]:
+    import datasets
+
+    from benchmarks.episodes import TaskIndex, TrainEpisodes
+    from generators.dataset import open_dataset
+    from generators.framework import make_dataset
+
+    # The test recipe until the image-regression recipes land (run from the repository root).
+    from tests.generators.toy_recipe import Toy, ToyConfig
+
+    steps = 10 if quick else 40
+    config = ToyConfig.preset("small", image_size=128, objects_per_category=10, images_per_object=30)
+    with tempfile.TemporaryDirectory() as tmp:
+        make_dataset(Toy(), config, f"{tmp}/toy", preset="small")
+        ds = open_dataset(f"{tmp}/toy")
+
+        def ours(cache_bytes: int) -> tuple[float, int, TrainEpisodes]:
+            start = time.perf_counter()
+            index = TaskIndex(ds, "train", ["image"], "centre", cache_bytes=cache_bytes)
+            episodes = TrainEpisodes(
+                index, seed=0, steps=steps, tasks_per_batch=8, context_range=(5, 15), targets=15
+            )
+            n = sum(
+                int(np.prod(b.context_x.shape[:2]) + np.prod(b.target_x.shape[:2]))
+                for b in (episodes[i] for i in range(steps))
+            )
+            return time.perf_counter() - start, n, episodes
+
+        cold, _, _ = ours(0)
+        warm, ours_images, episodes = ours(2 * 2**30)
+
+        picks = [episodes.rows(step)[0] for step in range(steps)]
+        files = [f"{tmp}/toy/{s.file}" for s in ds.card.shards if s.split == "train"]
+        start = time.perf_counter()
+        hf = datasets.load_dataset(
+            "parquet", data_files={"train": files}, split="train", cache_dir=f"{tmp}/hf-cache"
+        )
+        hf_images = 0
+        for rows in picks:
+            images = hf[rows.ravel().tolist()]["image"]
+            batch = np.stack([np.asarray(img, np.float32) / 255.0 for img in images])
+            batch = batch.transpose(0, 3, 1, 2).reshape(*rows.shape, 3, 128, 128)
+            hf_images += rows.size
+        theirs = time.perf_counter() - start
+    case = f"episodes ({steps} batches of 8 tasks, K 5-15 + 15 targets, 128x128 RGB)"
+    ours_rate, hf_rate = ours_images / warm, hf_images / theirs
+    return [
+        Figure(case, "mvsuite TaskIndex + TrainEpisodes (decode cache)", ours_rate, "images/s"),
+        Figure(case, "mvsuite, decode cache off", ours_images / cold, "images/s"),
+        Figure(case, "Hugging Face datasets, same rows", hf_rate, "images/s"),
+        Figure(case, "speed-up", ours_rate / hf_rate, "x", ">= 2x"),
+    ]

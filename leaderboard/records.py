@@ -1,0 +1,273 @@
+"""Result records: what one run of a method on a benchmark dataset with one seed produced.
+
+A record is a typed, versioned JSON file that cites the dataset fingerprint, the resolved
+hyperparameters, the code (method version, package versions, git commit) and the machine, so every
+table cell can be traced to the data and code behind it. Reading is strict: a missing or unknown
+field, or a value of the wrong type, is a :class:`RecordError` with a one-line reason.
+
+Metric values may be NaN or infinite (a diverged run is still worth recording); they are written as
+Python's ``NaN``/``Infinity`` JSON tokens and read back, and :func:`leaderboard.validate.validate`
+rejects such records from the tables.
+"""
+
+from __future__ import annotations
+
+import datetime
+import json
+import math
+import re
+from collections.abc import Callable, Iterable
+from dataclasses import dataclass, fields
+from pathlib import Path
+from typing import Any
+
+from leaderboard.files import write_atomic
+
+SCHEMA_VERSION = 1
+SPLITS = ("val_ic", "test_ic", "test_cc")  # the splits a record may hold metrics for
+_SHA256 = re.compile(r"[0-9a-f]{64}")
+
+
+class RecordError(ValueError):
+    """A result record that cannot be read or does not follow the schema; the message is one line."""
+
+
+@dataclass(frozen=True, kw_only=True)
+class ResultRecord:
+    """One run: a method, a benchmark dataset at a preset, one seed. Treat the dicts as read-only."""
+
+    schema_version: int = SCHEMA_VERSION
+    method: str
+    method_version: str
+    dataset: str  # benchmark dataset name, e.g. "distractor"
+    recipe: str
+    recipe_version: str
+    variant: str | None
+    preset: str
+    fingerprint: str  # the dataset's sha256 fingerprint
+    seed: int
+    config: dict[str, Any]  # resolved method hyperparameters
+    steps: int
+    metrics: dict[str, dict[str, float]]  # split -> metric -> value
+    headline: str
+    metric_info: dict[str, dict[str, Any]]  # metric -> {"higher_is_better": bool, "label": str}
+    train_seconds: float
+    eval_seconds: float
+    device: str
+    hardware: str
+    software: dict[str, str]  # package -> version
+    git_commit: str | None
+    date: str  # ISO 8601
+    created_by: str
+
+    def __post_init__(self) -> None:
+        for f in fields(self):
+            value = _CHECKS[f.name](f.name, getattr(self, f.name))
+            object.__setattr__(self, f.name, value)  # normalised: floats, fresh dicts
+        if self.schema_version != SCHEMA_VERSION:
+            raise RecordError(f"schema_version {self.schema_version} is not supported "
+                              f"(this version reads {SCHEMA_VERSION})")
+        described = set(self.metric_info)
+        if self.headline not in described:
+            raise RecordError(f"headline {self.headline!r} has no entry in metric_info")
+        for split, values in self.metrics.items():
+            undescribed = sorted(set(values) - described)
+            if undescribed:
+                raise RecordError(f"metrics.{split}: {', '.join(undescribed)} not in metric_info")
+
+    def to_json(self) -> str:
+        """The record as JSON: fields in schema order, nested keys sorted, newline at the end."""
+        data = {f.name: _sort_keys(getattr(self, f.name)) for f in fields(self)}
+        return json.dumps(data, indent=2) + "\n"
+
+    @classmethod
+    def from_json(cls, text: str | bytes) -> ResultRecord:
+        """Parse and check a record; raises :class:`RecordError` with a one-line reason."""
+        try:
+            data = json.loads(text)
+        except (ValueError, UnicodeDecodeError) as exc:
+            raise RecordError(f"not JSON: {exc}") from None
+        if not isinstance(data, dict):
+            raise RecordError(f"not a JSON object but {_kind(data)}")
+        if "schema_version" not in data:
+            raise RecordError("missing field: schema_version")
+        version = data["schema_version"]
+        if type(version) is not int or version != SCHEMA_VERSION:
+            # checked first: another version may have other fields
+            raise RecordError(f"schema_version {version!r} is not supported "
+                              f"(this version reads {SCHEMA_VERSION})")
+        names = [f.name for f in fields(cls)]
+        missing = [n for n in names if n not in data]
+        if missing:
+            raise RecordError(f"missing field{'s' if len(missing) > 1 else ''}: {', '.join(missing)}")
+        unknown = sorted(set(data) - set(names))
+        if unknown:
+            raise RecordError(f"unknown field{'s' if len(unknown) > 1 else ''}: {', '.join(unknown)}")
+        return cls(**data)
+
+
+def load_record(path: str | Path) -> ResultRecord:
+    """Read one record file; raises :class:`RecordError` (the reason does not repeat the path)."""
+    try:
+        text = Path(path).read_bytes()
+    except OSError as exc:
+        raise RecordError(f"cannot read: {exc.strerror or exc}") from None
+    return ResultRecord.from_json(text)
+
+
+def load_records(paths: Iterable[str | Path]) -> list[tuple[str, ResultRecord | RecordError]]:
+    """(path, record or the error reading it) for each path, in order; never raises RecordError.
+
+    The result is what :func:`leaderboard.validate.validate` takes.
+    """
+    out: list[tuple[str, ResultRecord | RecordError]] = []
+    for path in paths:
+        try:
+            out.append((str(path), load_record(path)))
+        except RecordError as exc:
+            out.append((str(path), exc))
+    return out
+
+
+def write_record(record: ResultRecord, path: str | Path) -> None:
+    """Write a record atomically (temporary name in the same folder, then rename)."""
+    write_atomic(path, record.to_json())
+
+
+# --- field checks: each returns the normalised value or raises RecordError ---------------------------
+
+def _kind(value: Any) -> str:
+    return {dict: "an object", list: "a list", str: "a string", bool: "a boolean", int: "an integer",
+            float: "a number", type(None): "null"}.get(type(value), type(value).__name__)
+
+
+def _wrong(name: str, expected: str, value: Any) -> RecordError:
+    return RecordError(f"field {name!r}: expected {expected}, got {_kind(value)}")
+
+
+def _int(name: str, value: Any) -> int:
+    if type(value) is not int:
+        raise _wrong(name, "an integer", value)
+    if value < 0 and name != "schema_version":
+        raise RecordError(f"field {name!r}: must not be negative, got {value}")
+    return value
+
+
+def _number(name: str, value: Any) -> float:
+    if isinstance(value, bool) or not isinstance(value, int | float):
+        raise _wrong(name, "a number", value)
+    return float(value)
+
+
+def _seconds(name: str, value: Any) -> float:
+    value = _number(name, value)
+    if not math.isfinite(value) or value < 0:
+        raise RecordError(f"field {name!r}: must be a finite number of seconds >= 0, got {value}")
+    return value
+
+
+def _str(name: str, value: Any) -> str:
+    if not isinstance(value, str):
+        raise _wrong(name, "a string", value)
+    return value
+
+
+def _name(name: str, value: Any) -> str:
+    if not _str(name, value).strip():
+        raise RecordError(f"field {name!r}: must not be empty")
+    return value
+
+
+def _optional_str(name: str, value: Any) -> str | None:
+    return None if value is None else _str(name, value)
+
+
+def _fingerprint(name: str, value: Any) -> str:
+    if not _SHA256.fullmatch(_str(name, value)):
+        raise RecordError(f"field {name!r}: expected 64 lowercase hex characters (sha256), got {value!r}")
+    return value
+
+
+def _date(name: str, value: Any) -> str:
+    try:
+        datetime.datetime.fromisoformat(_str(name, value))
+    except ValueError:
+        raise RecordError(f"field {name!r}: not an ISO 8601 date: {value!r}") from None
+    return value
+
+
+def _object(name: str, value: Any) -> dict:
+    if not isinstance(value, dict):
+        raise _wrong(name, "an object", value)
+    return value
+
+
+def _config(name: str, value: Any) -> dict[str, Any]:
+    # A JSON round trip copies the dict and makes it exactly what from_json(to_json()) gives back
+    # (tuples become lists); keys must already be strings so that nothing is renamed on the way.
+    _check_str_keys(name, _object(name, value))
+    try:
+        return json.loads(json.dumps(value))
+    except (TypeError, ValueError) as exc:
+        raise RecordError(f"field {name!r}: not JSON-serialisable: {exc}") from None
+
+
+def _check_str_keys(where: str, value: Any) -> None:
+    if isinstance(value, dict):
+        for key, item in value.items():
+            if not isinstance(key, str):
+                raise RecordError(f"field {where!r}: key {key!r} is not a string")
+            _check_str_keys(f"{where}.{key}", item)
+    elif isinstance(value, list | tuple):
+        for i, item in enumerate(value):
+            _check_str_keys(f"{where}[{i}]", item)
+
+
+def _metrics(name: str, value: Any) -> dict[str, dict[str, float]]:
+    out = {}
+    for split, values in _object(name, value).items():
+        if split not in SPLITS:
+            raise RecordError(f"field {name!r}: unknown split {split!r} "
+                              f"(expected one of {', '.join(SPLITS)})")
+        values = _object(f"{name}.{split}", values)
+        out[split] = {_name(f"{name}.{split}", metric): _number(f"{name}.{split}.{metric}", v)
+                      for metric, v in values.items()}
+    return out
+
+
+def _metric_info(name: str, value: Any) -> dict[str, dict[str, Any]]:
+    out = {}
+    for metric, info in _object(name, value).items():
+        where = f"{name}.{metric}"
+        _name(name, metric)
+        info = _object(where, info)
+        if set(info) != {"higher_is_better", "label"}:
+            raise RecordError(f"field {where!r}: expected exactly the keys higher_is_better, label; "
+                              f"got {', '.join(sorted(info)) or 'none'}")
+        if not isinstance(info["higher_is_better"], bool):
+            raise _wrong(f"{where}.higher_is_better", "a boolean", info["higher_is_better"])
+        out[metric] = {"higher_is_better": info["higher_is_better"],
+                       "label": _name(f"{where}.label", info["label"])}
+    return out
+
+
+def _software(name: str, value: Any) -> dict[str, str]:
+    return {_str(name, k): _str(f"{name}.{k}", v) for k, v in _object(name, value).items()}
+
+
+_CHECKS: dict[str, Callable[[str, Any], Any]] = {
+    "schema_version": _int, "method": _name, "method_version": _name, "dataset": _name,
+    "recipe": _name, "recipe_version": _name, "variant": _optional_str, "preset": _name,
+    "fingerprint": _fingerprint, "seed": _int, "config": _config, "steps": _int, "metrics": _metrics,
+    "headline": _name, "metric_info": _metric_info, "train_seconds": _seconds,
+    "eval_seconds": _seconds, "device": _str, "hardware": _str, "software": _software,
+    "git_commit": _optional_str, "date": _date, "created_by": _str,
+}
+
+
+def _sort_keys(value: Any) -> Any:
+    if isinstance(value, dict):
+        return {k: _sort_keys(value[k]) for k in sorted(value)}
+    if isinstance(value, list):
+        return [_sort_keys(v) for v in value]
+    return value

@@ -1,0 +1,202 @@
+"""Leaderboard tables in the thesis' shape, built from accepted result records.
+
+One table per (dataset, preset); methods as rows; for each evaluation split present (``test_ic``
+as IC, ``test_cc`` as CC) the headline metric and then every other metric that all the table's
+records with that split report. A cell is the mean ± sample standard deviation (n − 1) over seeds,
+with ± 0.00 for a single seed; the best mean of each column is bold. Numbers in a column share one
+number of decimals: enough for three significant digits of the largest mean, at least two.
+"""
+
+from __future__ import annotations
+
+import csv
+import io
+import math
+import statistics
+from collections.abc import Iterable
+from dataclasses import dataclass
+
+from leaderboard.records import ResultRecord
+
+EVAL_SPLITS = {"test_ic": "IC", "test_cc": "CC"}  # table order; val_ic is for selection only
+MISSING = "—"
+
+
+@dataclass(frozen=True)
+class Column:
+    split: str
+    metric: str
+    label: str
+    higher_is_better: bool
+
+    @property
+    def heading(self) -> str:
+        return f"{EVAL_SPLITS[self.split]} {self.label} {'↑' if self.higher_is_better else '↓'}"
+
+
+@dataclass(frozen=True)
+class Cell:
+    mean: float
+    std: float
+    n: int  # seeds behind the cell
+
+
+@dataclass(frozen=True)
+class Row:
+    method: str
+    method_version: str
+    seeds: tuple[int, ...]
+    cells: tuple[Cell | None, ...]  # one per column; None where the method has no such split
+
+    @property
+    def n(self) -> int:
+        return len(self.seeds)
+
+
+@dataclass(frozen=True)
+class Table:
+    dataset: str
+    preset: str
+    fingerprint: str
+    recipe: str
+    recipe_version: str
+    variant: str | None
+    headline: str
+    columns: tuple[Column, ...]
+    rows: tuple[Row, ...]
+
+    @property
+    def n_records(self) -> int:
+        return sum(row.n for row in self.rows)
+
+    @property
+    def seeds(self) -> tuple[int, ...]:
+        return tuple(sorted({s for row in self.rows for s in row.seeds}))
+
+    def decimals(self, j: int) -> int:
+        means = [abs(c.mean) for c in self._column(j) if math.isfinite(c.mean) and c.mean != 0]
+        if not means:
+            return 2
+        return min(6, max(2, 2 - math.floor(math.log10(max(means)))))
+
+    def best(self, j: int) -> frozenset[int]:
+        """Rows whose mean in column j is the best, as displayed (ties are all best)."""
+        sign = 1 if self.columns[j].higher_is_better else -1
+        means = {i: row.cells[j].mean for i, row in enumerate(self.rows)
+                 if row.cells[j] is not None and math.isfinite(row.cells[j].mean)}
+        if not means:
+            return frozenset()
+        d = self.decimals(j)
+        top = fixed(max(means.values(), key=lambda m: sign * m), d)
+        return frozenset(i for i, m in means.items() if fixed(m, d) == top)
+
+    def cell_text(self, i: int, j: int) -> str:
+        """``mean ± std`` in the column's decimals, with ``(n=k)`` where fewer seeds than the row's n."""
+        cell = self.rows[i].cells[j]
+        if cell is None:
+            return MISSING
+        d = self.decimals(j)
+        text = f"{fixed(cell.mean, d)} ± {fixed(cell.std, d)}"
+        return text if cell.n == self.rows[i].n else f"{text} (n={cell.n})"
+
+    def _column(self, j: int) -> list[Cell]:
+        return [row.cells[j] for row in self.rows if row.cells[j] is not None]
+
+
+def fixed(x: float, decimals: int) -> str:
+    """``x`` with ``decimals`` decimals, without the ``-0.00`` that rounding a tiny negative gives."""
+    text = f"{x:.{decimals}f}"
+    return text[1:] if text.startswith("-") and not any(ch in "123456789" for ch in text) else text
+
+
+def build_tables(records: Iterable[ResultRecord]) -> list[Table]:
+    """Tables sorted by (dataset, preset), rows by method name.
+
+    Expects records accepted by :func:`leaderboard.validate.validate`; raises ValueError where a
+    table's records cite different fingerprints or headlines, which validation rules out.
+    """
+    groups: dict[tuple[str, str], list[ResultRecord]] = {}
+    for record in records:
+        groups.setdefault((record.dataset, record.preset), []).append(record)
+    return [_table(sorted(groups[key], key=lambda r: (r.method, r.seed))) for key in sorted(groups)]
+
+
+def _table(records: list[ResultRecord]) -> Table:
+    first = records[0]
+    where = f"{first.dataset}/{first.preset}"
+    for attr in ("fingerprint", "headline"):
+        values = sorted({getattr(r, attr) for r in records})
+        if len(values) > 1:
+            raise ValueError(f"records for {where} differ in {attr}: {', '.join(values)}; "
+                             "validate them first")
+    columns = []
+    for split in EVAL_SPLITS:
+        having = [r for r in records if split in r.metrics]
+        if not having:
+            continue
+        common = set.intersection(*(set(r.metrics[split]) for r in having))
+        ordered = ([first.headline] if first.headline in common else []) + sorted(common - {first.headline})
+        for metric in ordered:
+            info = next(r.metric_info[metric] for r in having)
+            columns.append(Column(split, metric, info["label"], info["higher_is_better"]))
+    by_method: dict[str, list[ResultRecord]] = {}
+    for record in records:
+        by_method.setdefault(record.method, []).append(record)
+    rows = tuple(_row(method, runs, columns) for method, runs in sorted(by_method.items()))
+    return Table(first.dataset, first.preset, first.fingerprint, first.recipe, first.recipe_version,
+                 first.variant, first.headline, tuple(columns), rows)
+
+
+def _row(method: str, runs: list[ResultRecord], columns: list[Column]) -> Row:
+    cells = []
+    for col in columns:
+        values = [r.metrics[col.split][col.metric] for r in runs if col.split in r.metrics]
+        # fmean sums exactly and stdev works in fractions, so record order cannot change a digit
+        cells.append(Cell(statistics.fmean(values), statistics.stdev(values) if len(values) > 1 else 0.0,
+                          len(values)) if values else None)
+    versions = sorted({r.method_version for r in runs})
+    return Row(method, ", ".join(versions), tuple(r.seed for r in runs), tuple(cells))
+
+
+# --- renderings --------------------------------------------------------------------------------------
+
+def markdown_escape(text: str) -> str:
+    """Text safe inside a Markdown table cell: HTML escaped, no live ``|``, emphasis or code marks."""
+    out = text.replace("\\", "\\\\").replace("&", "&amp;").replace("<", "&lt;").replace(">", "&gt;")
+    for ch in "|*_`[]":
+        out = out.replace(ch, "\\" + ch)
+    return " ".join(out.split())  # a newline would end the table row
+
+
+def markdown_table(table: Table) -> str:
+    """The table as GitHub-flavoured Markdown (no trailing newline)."""
+    header = ["Method", "n"] + [markdown_escape(c.heading) for c in table.columns]
+    align = [":---"] + ["---:"] * (len(header) - 1)
+    lines = ["| " + " | ".join(header) + " |", "| " + " | ".join(align) + " |"]
+    best = [table.best(j) for j in range(len(table.columns))]
+    for i, row in enumerate(table.rows):
+        cells = [markdown_escape(row.method), str(row.n)]
+        for j in range(len(table.columns)):
+            text = table.cell_text(i, j)
+            cells.append(f"**{text}**" if i in best[j] else text)
+        lines.append("| " + " | ".join(cells) + " |")
+    return "\n".join(lines)
+
+
+CSV_FIELDS = ("dataset", "preset", "fingerprint", "method", "method_version", "split", "metric", "label",
+              "higher_is_better", "mean", "std", "n")
+
+
+def csv_text(table: Table) -> str:
+    """One line per (method, column) with the raw mean, std and n (floats at full precision)."""
+    buf = io.StringIO()
+    writer = csv.writer(buf, lineterminator="\n")
+    writer.writerow(CSV_FIELDS)
+    for row in table.rows:
+        for col, cell in zip(table.columns, row.cells, strict=True):
+            if cell is None:
+                continue
+            writer.writerow([table.dataset, table.preset, table.fingerprint, row.method, row.method_version,
+                             col.split, col.metric, col.label, str(col.higher_is_better).lower(),
+                             repr(cell.mean), repr(cell.std), cell.n])
+    return buf.getvalue()

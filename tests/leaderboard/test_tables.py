@@ -1,0 +1,133 @@
+"""Tables: columns, mean ± std by hand, bold on the best row either way, formatting, order."""
+
+import random
+
+import pytest
+
+from leaderboard.tables import MISSING, build_tables, fixed, markdown_escape, markdown_table
+from tests.leaderboard.factory import OTHER_FINGERPRINT, make_record
+
+# context-mean, three seeds: IC add 50, 52, 57 -> mean 53, deviations -3, -1, 4, sample variance 26/2 = 13
+# CC add 40, 41, 45 -> mean 42, variance (4 + 1 + 9)/2 = 7; rot_err 10, 12, 14 -> 12 ± 2, CC (x2) 24 ± 4
+THREE_SEEDS = [make_record(seed=s, ic=ic, cc=cc, err=err)
+               for s, ic, cc, err in [(0, 50.0, 40.0, 10.0), (1, 52.0, 41.0, 12.0), (2, 57.0, 45.0, 14.0)]]
+# cnp, one seed: better on IC add (higher is better), worse on rot_err (lower is better) and on CC add
+ONE_SEED = [make_record("cnp", seed=0, ic=60.0, cc=30.0, err=15.0)]
+
+
+def table_of(records):
+    tables = build_tables(records)
+    assert len(tables) == 1
+    return tables[0]
+
+
+def test_columns_are_ic_then_cc_headline_first():
+    table = table_of(THREE_SEEDS + ONE_SEED)
+    assert [(c.split, c.metric) for c in table.columns] == [
+        ("test_ic", "add_01"), ("test_ic", "rot_err"), ("test_cc", "add_01"), ("test_cc", "rot_err")]
+    assert [c.heading for c in table.columns] == [
+        "IC ADD-0.1d (%) ↑", "IC rot. err (°) ↓", "CC ADD-0.1d (%) ↑", "CC rot. err (°) ↓"]
+    assert (table.dataset, table.preset, table.headline) == ("distractor", "tiny", "add_01")
+
+
+def test_the_headline_comes_first_even_when_it_sorts_last():
+    table = table_of([make_record(headline="rot_err")])
+    assert [c.metric for c in table.columns] == ["rot_err", "add_01", "rot_err", "add_01"]
+
+
+def test_mean_and_sample_std_over_three_seeds():
+    table = table_of(THREE_SEEDS + ONE_SEED)
+    cm = [row.method for row in table.rows].index("context-mean")
+    row = table.rows[cm]
+    assert row.n == 3 and row.seeds == (0, 1, 2)
+    assert [c.mean for c in row.cells] == [53.0, 12.0, 42.0, 24.0]
+    assert [c.std for c in row.cells] == pytest.approx([13 ** 0.5, 2.0, 7 ** 0.5, 4.0])
+    assert [table.cell_text(cm, j) for j in range(4)] == [
+        "53.00 ± 3.61", "12.00 ± 2.00", "42.00 ± 2.65", "24.00 ± 4.00"]
+
+
+def test_a_single_seed_shows_zero_std():
+    table = table_of(ONE_SEED)
+    assert table.rows[0].n == 1 and table.rows[0].cells[0].std == 0.0
+    assert table.cell_text(0, 0) == "60.00 ± 0.00"
+
+
+def test_best_mean_is_bold_on_the_right_row_for_both_directions():
+    table = table_of(THREE_SEEDS + ONE_SEED)
+    methods = [row.method for row in table.rows]
+    assert methods == ["cnp", "context-mean"]
+    best = [{methods[i] for i in table.best(j)} for j in range(4)]
+    # IC add: 60 > 53 (higher is better); rot_err: 12 < 15 and 24 < 30 (lower is better); CC add 42 > 30
+    assert best == [{"cnp"}, {"context-mean"}, {"context-mean"}, {"context-mean"}]
+    lines = markdown_table(table).splitlines()
+    assert lines[2] == "| cnp | 1 | **60.00 ± 0.00** | 15.00 ± 0.00 | 30.00 ± 0.00 | 30.00 ± 0.00 |"
+    assert lines[3] == ("| context-mean | 3 | 53.00 ± 3.61 | **12.00 ± 2.00** | **42.00 ± 2.65** "
+                        "| **24.00 ± 4.00** |")
+
+
+def test_equal_means_as_shown_are_both_bold():
+    table = table_of([make_record(ic=50.001), make_record("cnp", ic=50.0)])
+    assert table.best(0) == {0, 1}
+
+
+def test_header_and_alignment_rows():
+    lines = markdown_table(table_of(ONE_SEED)).splitlines()
+    assert lines[0] == ("| Method | n | IC ADD-0.1d (%) ↑ | IC rot. err (°) ↓ | CC ADD-0.1d (%) ↑ "
+                        "| CC rot. err (°) ↓ |")
+    assert lines[1] == "| :--- | ---: | ---: | ---: | ---: | ---: |"
+
+
+@pytest.mark.parametrize("means, expected", [
+    ([0.8534, 0.1], ["0.853", "0.100"]),  # three significant digits of the largest mean
+    ([0.01234], ["0.0123"]),
+    ([85.234, 3.0], ["85.23", "3.00"]),  # at least two decimals
+    ([1234.5], ["1234.50"]),
+    ([0.0], ["0.00"]),
+    ([-0.0001, 0.001], ["-0.00010", "0.00100"]),  # the largest magnitude sets the decimals
+])
+def test_numbers_in_a_column_share_their_decimals(means, expected):
+    records = [make_record(f"m{i}", ic=m) for i, m in enumerate(means)]
+    table = table_of(records)
+    assert [table.cell_text(i, 0).split(" ± ")[0] for i in range(len(means))] == expected
+
+
+def test_fixed_never_prints_negative_zero():
+    assert fixed(-0.0001, 2) == "0.00" and fixed(-0.01, 2) == "-0.01"
+
+
+def test_a_metric_only_some_records_report_is_left_out_and_a_missing_split_is_a_dash():
+    extra = make_record("maml", metrics={"test_ic": {"add_01": 1.0, "rot_err": 2.0, "psnr": 3.0}},
+                        metric_info={**make_record().metric_info,
+                                     "psnr": {"higher_is_better": True, "label": "PSNR"}})
+    table = table_of(THREE_SEEDS + [extra])
+    assert "psnr" not in {c.metric for c in table.columns}
+    maml = [row.method for row in table.rows].index("maml")
+    assert [table.cell_text(maml, j) for j in range(4)] == ["1.00 ± 0.00", "2.00 ± 0.00", MISSING, MISSING]
+
+
+def test_a_cell_with_fewer_seeds_than_its_row_says_so():
+    partial = make_record(seed=3, metrics={"test_ic": {"add_01": 53.0, "rot_err": 12.0}})
+    table = table_of(THREE_SEEDS + [partial])
+    assert table.rows[0].n == 4
+    assert table.cell_text(0, 0) == "53.00 ± 2.94"  # 50, 52, 57, 53: variance 26/3
+    assert table.cell_text(0, 2) == "42.00 ± 2.65 (n=3)"
+
+
+def test_tables_sorted_by_dataset_and_preset_rows_by_method_whatever_the_input_order():
+    records = THREE_SEEDS + ONE_SEED + [make_record(dataset="alpha"), make_record(preset="small", seed=5)]
+    shuffled = records[:]
+    random.Random(0).shuffle(shuffled)
+    tables = build_tables(shuffled)
+    assert [(t.dataset, t.preset) for t in tables] == [("alpha", "tiny"), ("distractor", "small"),
+                                                       ("distractor", "tiny")]
+    assert tables == build_tables(records) == build_tables(reversed(records))
+
+
+def test_records_of_one_table_must_cite_one_fingerprint():
+    with pytest.raises(ValueError, match="differ in fingerprint"):
+        build_tables([make_record(), make_record("cnp", fingerprint=OTHER_FINGERPRINT)])
+
+
+def test_markdown_escape_keeps_cells_inert():
+    assert markdown_escape("a|b <i>x</i> *y* _z_ `c`") == r"a\|b &lt;i&gt;x&lt;/i&gt; \*y\* \_z\_ \`c\`"
+    assert markdown_escape("two\nlines") == "two lines"
