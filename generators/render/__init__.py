@@ -1,0 +1,21 @@
+"""Renderers of a `generators.scene.Scene`: ``raster`` (pyrender, milliseconds) and ``cycles``
+(Blender, physically based). Both return a `generators.scene.Frame`."""
+
+from __future__ import annotations
+
+from generators.errors import UsageError
+from generators.scene import Frame, Scene
+
+RENDERERS = ("raster", "cycles")
+
+
+def render(scene: Scene, renderer: str = "raster", **options) -> Frame:
+    if renderer == "raster":
+        from generators.render.raster import render as raster_render
+
+        return raster_render(scene, **options)
+    if renderer == "cycles":
+        from generators.render.cycles import render as cycles_render
+
+        return cycles_render(scene, **options)
+    raise UsageError(f"unknown renderer {renderer!r} (choose from: {', '.join(RENDERERS)})")

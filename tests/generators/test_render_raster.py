@@ -1,0 +1,71 @@
+"""The raster backend against geometry computed by hand."""
+
+import numpy as np
+import pytest
+import trimesh
+
+from assets.procedural import make_object
+from assets.procedural.asset import Asset, Part, Symmetry
+from assets.procedural.materials import Material
+from generators.render.raster import amodal_masks, render, visibility
+from generators.scene import Camera, Light, Scene, SceneObject, intrinsics, look_at, rigid
+
+
+def _cube(side: float, colour=(0.8, 0.2, 0.2)) -> Asset:
+    part = Part("cube", trimesh.creation.box((side, side, side)), Material(colour))
+    return Asset("cube", 0, 0, (part,), Symmetry.discrete("z", 4))
+
+
+def _camera(size=128, fov=40.0, eye=(0.0, -1.0, 0.0)) -> Camera:
+    # OpenCV camera at (0, -1, 0) looking at the origin along +y
+    return Camera(intrinsics(size, size, np.radians(fov)), size, size, look_at(np.array(eye), np.zeros(3)))
+
+
+def test_cube_depth_mask_and_projection_match_the_pinhole_model():
+    cam = _camera()
+    scene = Scene(cam, [SceneObject(_cube(0.2), rigid(), 1)], [Light("directional", np.array([0, -1, 1.0]))])
+    frame = render(scene)
+    f = cam.K[0, 0]
+    assert frame.depth[64, 64] == pytest.approx(0.9, abs=1e-4)  # the front face is 0.1 m closer
+    assert frame.depth[0, 0] == 0 and frame.instance[0, 0] == 0
+    mask = frame.instance == 1
+    ys, xs = np.nonzero(mask)
+    half = f * 0.1 / 0.9  # the front face's half-width in pixels
+    assert xs.min() == pytest.approx(64 - half, abs=1.0) and xs.max() == pytest.approx(64 + half, abs=1.0)
+    assert (xs.mean(), ys.mean()) == pytest.approx(tuple(scene.project_origin(0)), abs=0.1)  # OpenCV centres
+    assert frame.rgb[64, 64, 0] > frame.rgb[64, 64, 2] and frame.alpha[64, 64] == 255
+
+
+def test_object_to_camera_pose_is_opencv():
+    cam = _camera()
+    scene = Scene(cam, [SceneObject(_cube(0.1), rigid(t=[0.1, 0.0, 0.05]), 1)])
+    R, t = scene.object_to_camera(0)
+    # world x is camera x (right), world z is camera -y (up), world y is camera z (forward)
+    assert np.allclose(t, [0.1, -0.05, 1.0])
+    ys, xs = np.nonzero(render(scene).instance == 1)
+    u, v, _ = cam.K @ t / t[2]
+    assert (xs.mean(), ys.mean()) == pytest.approx((u, v), abs=0.6)  # perspective shifts the centroid
+
+
+def test_occlusion_instances_and_visibility():
+    cam = _camera()
+    front, back = SceneObject(_cube(0.15), rigid(t=[0.0, -0.3, 0.0]), 1), SceneObject(_cube(0.3), rigid(), 2)
+    scene = Scene(cam, [front, back], [Light("point", np.array([0, -1, 0.5]))])
+    frame = render(scene)
+    assert set(np.unique(frame.instance)) == {0, 1, 2}
+    amodal = amodal_masks(scene)
+    assert amodal[1].sum() > (frame.instance == 2).sum()  # the back cube is partly hidden
+    vis = visibility(scene, frame)
+    assert vis[0] == pytest.approx(1.0, abs=0.01) and 0.2 < vis[1] < 0.9
+    assert np.all(frame.instance[amodal[0]] == 1)
+
+
+def test_background_image_is_composited_behind_objects():
+    cam = _camera(size=64)
+    background = np.zeros((64, 64, 3), np.uint8)
+    background[..., 1] = 200
+    scene = Scene(cam, [SceneObject(make_object("mug", 0, normalize=True), rigid(), 1)],
+                  [Light("directional", np.array([0, -1, 1.0]))], background=background)
+    frame = render(scene)
+    assert np.array_equal(frame.rgb[0, 0], [0, 200, 0])
+    assert frame.instance[32, 32] == 1 and not np.array_equal(frame.rgb[32, 32], [0, 200, 0])
