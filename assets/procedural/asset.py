@@ -2,12 +2,14 @@
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from dataclasses import dataclass, field
 from functools import cached_property
 from typing import Literal
 
 import numpy as np
 import trimesh
+from scipy.spatial import cKDTree
 
 from assets.procedural import measures, primitives
 from assets.procedural.materials import Material
@@ -80,6 +82,35 @@ def _axis(axis: str | tuple[float, float, float]) -> tuple[float, float, float]:
     v = np.asarray(_AXES[axis] if isinstance(axis, str) else axis, dtype=np.float64)
     v = v / np.linalg.norm(v)
     return (float(v[0]), float(v[1]), float(v[2]))
+
+
+def rotational_symmetry(parts: Sequence[Part], segments: int) -> Symmetry:
+    """The largest rotation group about z (through the bbox centre) that maps the parts'
+    vertices onto themselves, for a category whose symmetry varies with its style.
+
+    ``segments`` is the segment count of the category's round pieces: invariance under
+    2*pi/segments counts as continuous. Otherwise orders 8, 6, 5, 4, 3 and 2 are tried in turn.
+    """
+    v = np.concatenate([p.mesh.vertices for p in parts])
+    v = v - (v.min(0) + v.max(0)) / 2.0
+    tree = cKDTree(v)
+    tol = 1e-6 * float(np.ptp(v, 0).max())
+    probe = v[:: max(len(v) // 64, 1)]  # most orders already fail on a few vertices
+
+    def invariant(order: int) -> bool:
+        turn = primitives.rotation(2.0 * np.pi / order, "z").T
+        for points in (probe, v):
+            distance, _ = tree.query(points @ turn, distance_upper_bound=tol * 2)
+            if not np.all(distance < tol):
+                return False
+        return True
+
+    if invariant(segments):
+        return Symmetry.continuous("z")
+    for order in (8, 6, 5, 4, 3, 2):
+        if invariant(order):
+            return Symmetry.discrete("z", order)
+    return Symmetry.none()
 
 
 @dataclass(frozen=True, eq=False)

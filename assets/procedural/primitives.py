@@ -6,6 +6,8 @@ Conventions, for every function here:
 - Right-handed frame, z up. A primitive with an axis (cylinder, cone, lathe, extrusion) has it
   along +z and is centred on the origin unless the docstring says otherwise; rotate and translate
   it into place with the helpers at the bottom (`rotate`, `translate`, `align`, `rod`).
+- Many pieces of one kind are one call and one mesh, with no Python loop per piece: `boxes`,
+  `rods`, `tile` (copies of a mesh). `box` and `rod` are their one-piece cases.
 - Every function returns a new `trimesh.Trimesh` built with ``process=False`` (no vertex merging,
   so building stays fast and sharp edges keep their own vertices for crisp shading). Closed
   solids have outward-facing triangles. Inputs are never modified.
@@ -13,6 +15,7 @@ Conventions, for every function here:
 
 from __future__ import annotations
 
+import functools
 from collections.abc import Sequence
 
 import numpy as np
@@ -47,24 +50,42 @@ def _outward(vertices: np.ndarray, faces: np.ndarray) -> np.ndarray:
 # --------------------------------------------------------------------------------------------
 
 
-def box(extents: ArrayLike) -> trimesh.Trimesh:
-    """Axis-aligned box with the given (x, y, z) extents, centred on the origin.
-
-    Each face has its own four vertices, so edges stay sharp under smooth shading.
-    """
-    h = np.asarray(extents, dtype=np.float64) / 2.0
+def _unit_box() -> tuple[np.ndarray, np.ndarray]:
     vertices, faces = [], []
     for axis in range(3):
         u, v = (axis + 1) % 3, (axis + 2) % 3
         for sign in (1.0, -1.0):
             corners = np.zeros((4, 3))
-            corners[:, axis] = sign * h[axis]
-            corners[:, u] = np.array([-1, 1, 1, -1]) * h[u]
-            corners[:, v] = np.array([-1, -1, 1, 1]) * h[v] * sign
+            corners[:, axis] = sign * 0.5
+            corners[:, u] = np.array([-1, 1, 1, -1]) * 0.5
+            corners[:, v] = np.array([-1, -1, 1, 1]) * 0.5 * sign
             base = 4 * len(vertices)
             vertices.append(corners)
             faces += [[base, base + 1, base + 2], [base, base + 2, base + 3]]
-    return _mesh(np.concatenate(vertices), np.asarray(faces))
+    return np.concatenate(vertices), np.asarray(faces, dtype=np.int64)
+
+
+_BOX_VERTICES, _BOX_FACES = _unit_box()  # the unit cube, centred; each face has its own 4 vertices
+
+
+def box(extents: ArrayLike) -> trimesh.Trimesh:
+    """Axis-aligned box with the given (x, y, z) extents, centred on the origin.
+
+    Each face has its own four vertices, so edges stay sharp under smooth shading.
+    """
+    return boxes((0.0, 0.0, 0.0), extents)
+
+
+def boxes(centres: ArrayLike, extents: ArrayLike) -> trimesh.Trimesh:
+    """Many axis-aligned boxes as one mesh: box k is a `box` of ``extents[k]`` centred on
+    ``centres[k]``. ``centres`` is (K, 3) (or one point); ``extents`` is (K, 3) or one (x, y, z)
+    shared by all. Built without a Python loop, so dozens of slats or books stay cheap.
+    """
+    c = np.atleast_2d(np.asarray(centres, dtype=np.float64))
+    e = np.broadcast_to(np.asarray(extents, dtype=np.float64), c.shape)
+    vertices = c[:, None] + e[:, None] * _BOX_VERTICES[None]
+    faces = _BOX_FACES[None] + len(_BOX_VERTICES) * np.arange(len(c))[:, None, None]
+    return _mesh(vertices.reshape(-1, 3), faces.reshape(-1, 3))
 
 
 def convex_hull(points: ArrayLike) -> trimesh.Trimesh:
@@ -199,12 +220,27 @@ def frustum(radius_bottom: float, radius_top: float, height: float, segments: in
 
 
 def cylinder(radius: float, height: float, segments: int = 32, inner_radius: float = 0.0) -> trimesh.Trimesh:
-    """Cylinder along z, centred on the origin; ``inner_radius > 0`` makes it a tube."""
+    """Cylinder along z, centred on the origin; ``inner_radius > 0`` makes it a tube.
+
+    A solid cylinder is a scaled copy of one lathed unit cylinder per segment count (the same
+    vertices `frustum` gives, without revolving the profile again).
+    """
     if inner_radius <= 0.0:
-        return frustum(radius, radius, height, segments)
+        vertices, faces = _unit_cylinder(segments)
+        return _mesh(vertices * (radius, radius, height), faces.copy())
     z = height / 2.0
     ring = [(inner_radius, -z), (radius, -z), (radius, z), (inner_radius, z)]
     return lathe(ring, segments, closed=True)
+
+
+@functools.cache
+def _unit_cylinder(segments: int) -> tuple[np.ndarray, np.ndarray]:
+    """Radius 1, height 1, centred; read-only arrays shared by `cylinder` and `rods`."""
+    unit = frustum(1.0, 1.0, 1.0, segments)
+    vertices, faces = np.array(unit.vertices), np.array(unit.faces)
+    vertices.setflags(write=False)
+    faces.setflags(write=False)
+    return vertices, faces
 
 
 def sphere(radius: float, segments: int = 24) -> trimesh.Trimesh:
@@ -307,13 +343,31 @@ def torus(
     """Torus in the xy plane around the z axis, centred on the origin.
 
     ``arc < 2*pi`` gives a capped partial torus starting on +x and turning counter-clockwise
-    about +z (e.g. ``arc=pi`` and a rotation about x makes a mug handle).
+    about +z (e.g. ``arc=pi`` and a rotation about x makes a mug handle). A partial torus is
+    swept; a closed one is the same mesh as the closed sweep, computed in closed form (faster).
     """
     full = arc >= 2.0 * np.pi - 1e-9
-    count = major_segments if full else max(int(np.ceil(major_segments * arc / (2 * np.pi))), 2) + 1
-    a = np.linspace(0.0, arc, count, endpoint=not full)
+    if full:
+        return _closed_torus(major_radius, minor_radius, major_segments, minor_segments)
+    count = max(int(np.ceil(major_segments * arc / (2 * np.pi))), 2) + 1
+    a = np.linspace(0.0, arc, count)
     path = major_radius * np.stack([np.cos(a), np.sin(a), np.zeros_like(a)], 1)
-    return sweep(path, minor_radius, minor_segments, closed=full)
+    return sweep(path, minor_radius, minor_segments)
+
+
+def _closed_torus(major: float, minor: float, nu: int, nv: int) -> trimesh.Trimesh:
+    # The vertices and faces `sweep` gives for a closed circular path (its frame's normal is +z),
+    # written down directly: ring i at angle u_i, ring vertex j at minor angle v_j from the top.
+    u = np.linspace(0.0, 2.0 * np.pi, nu, endpoint=False)[:, None]
+    v = np.linspace(0.0, 2.0 * np.pi, nv, endpoint=False)[None, :]
+    rho = np.broadcast_to(major + minor * np.sin(v), (nu, nv))
+    z = np.broadcast_to(minor * np.cos(v), (nu, nv))
+    vertices = np.stack([rho * np.cos(u), rho * np.sin(u), z], -1).reshape(-1, 3)
+    a = np.arange(nu * nv).reshape(nu, nv)
+    b = np.roll(a, -1, 0)  # the same vertex on the next ring
+    c, d = np.roll(b, -1, 1), np.roll(a, -1, 1)
+    faces = np.concatenate([np.stack([d, c, a], -1).reshape(-1, 3), np.stack([c, b, a], -1).reshape(-1, 3)])
+    return _mesh(vertices, faces)
 
 
 def extrude(outline: ArrayLike, height: float, holes: Sequence[ArrayLike] = ()) -> trimesh.Trimesh:
@@ -454,9 +508,63 @@ def align(mesh: trimesh.Trimesh, direction: ArrayLike) -> trimesh.Trimesh:
 
 def rod(start: ArrayLike, end: ArrayLike, radius: float, segments: int = 12) -> trimesh.Trimesh:
     """Cylinder of ``radius`` from point ``start`` to point ``end`` (legs, bars, tubes)."""
-    a, b = np.asarray(start, dtype=np.float64), np.asarray(end, dtype=np.float64)
-    length = float(np.linalg.norm(b - a))
-    return translate(align(cylinder(radius, length, segments), b - a), (a + b) / 2.0)
+    return rods([start], [end], radius, segments)
+
+
+_FLIP = rotation(np.pi, "x")  # turns +z onto -z, as `align` does
+
+
+def rods(
+    starts: ArrayLike, ends: ArrayLike, radius: float | ArrayLike, segments: int = 12
+) -> trimesh.Trimesh:
+    """Many `rod`s as one mesh: rod k runs from ``starts[k]`` to ``ends[k]`` with ``radius`` (one
+    value or one per rod). Each is a `cylinder` turned by the smallest rotation taking +z onto
+    its direction (as `align` does), so rods placed symmetrically about an axis are symmetric
+    vertex for vertex, and there is no Python loop per rod.
+    """
+    a = np.atleast_2d(np.asarray(starts, dtype=np.float64))
+    b = np.atleast_2d(np.asarray(ends, dtype=np.float64))
+    unit_vertices, unit_faces = _unit_cylinder(segments)
+    k = len(a)
+    delta = b - a
+    length = _row_norms(delta)
+    d = delta / length[:, None]
+    # Rodrigues' formula for the rotation about z x d by arccos(d_z), as `rotation` builds it.
+    axis = np.stack([-d[:, 1], d[:, 0], np.zeros(k)], 1)
+    axis_norm = _row_norms(axis)
+    along_z = axis_norm < 1e-9
+    kx, ky = (axis[:, :2] / np.where(along_z, 1.0, axis_norm)[:, None]).T
+    cross = np.zeros((k, 3, 3))  # [axis]_x, the cross-product matrix of (kx, ky, 0)
+    cross[:, 0, 2], cross[:, 1, 2], cross[:, 2, 0], cross[:, 2, 1] = ky, -kx, -ky, kx
+    angle = np.arccos(np.clip(d[:, 2], -1.0, 1.0))
+    r = (
+        np.eye(3)
+        + np.sin(angle)[:, None, None] * cross
+        + (1.0 - np.cos(angle))[:, None, None] * (cross @ cross)
+    )
+    r[along_z] = np.where((d[along_z, 2] > 0)[:, None, None], np.eye(3), _FLIP)
+    scale = np.stack([np.broadcast_to(np.asarray(radius, dtype=np.float64), (k,))] * 2 + [length], 1)
+    local = unit_vertices[None] * scale[:, None]
+    # "+ 0.0" is `rotate`'s "+ about": it turns -0.0 into 0.0, so a rod keeps its bytes.
+    vertices = local @ r.transpose(0, 2, 1) + 0.0 + ((a + b) / 2.0)[:, None]
+    faces = unit_faces[None] + len(unit_vertices) * np.arange(k)[:, None, None]
+    return _mesh(vertices.reshape(-1, 3), faces.reshape(-1, 3))
+
+
+def _row_norms(x: np.ndarray) -> np.ndarray:
+    # A batched matmul takes the same BLAS dot as np.linalg.norm of one row (einsum and
+    # norm(axis=1) round differently), so `rods` matches `align` + `cylinder` bit for bit.
+    return np.sqrt((x[:, None, :] @ x[:, :, None])[:, 0, 0])
+
+
+def tile(mesh: trimesh.Trimesh, offsets: ArrayLike) -> trimesh.Trimesh:
+    """Copies of ``mesh`` moved by each row of the (K, 3) ``offsets``, as one mesh (keys, wheels,
+    buttons), without a Python loop per copy."""
+    offsets = np.asarray(offsets, dtype=np.float64)
+    n = len(mesh.vertices)
+    vertices = (mesh.vertices[None] + offsets[:, None]).reshape(-1, 3)
+    faces = (mesh.faces[None] + n * np.arange(len(offsets))[:, None, None]).reshape(-1, 3)
+    return _mesh(vertices, faces)
 
 
 def merge(meshes: Sequence[trimesh.Trimesh]) -> trimesh.Trimesh:

@@ -41,13 +41,13 @@ def build(rng: np.random.Generator) -> list[Part]:
         else:
             rail = min(base_h, 0.2)
             frame.append(
-                _boxes(
+                P.boxes(
                     [(0, s * (W / 2 + 0.02), z_base + base_h - rail / 2) for s in (1, -1)],
                     (L + 0.04, 0.04, rail),
                 )
             )
             frame.append(
-                _boxes(
+                P.boxes(
                     [(s * (L / 2 + 0.02), 0, z_base + base_h - rail / 2) for s in (1, -1)],
                     (0.04, W + 0.08, rail),
                 )
@@ -88,23 +88,23 @@ def build(rng: np.random.Generator) -> list[Part]:
         corners = [(x, s * (W / 2 + 0.02)) for x in xs for s in (1, -1)]
         if style == "bunk":  # tall corner posts through both levels, a guard rail, a ladder
             height = levels[-1] + leg_h + base_h + rng.uniform(0.35, 0.5)
-            legs.append(_boxes([(x, y, height / 2) for x, y in corners[:4]], (post, post, height)))
+            legs.append(P.boxes([(x, y, height / 2) for x, y in corners[:4]], (post, post, height)))
             z_rail = levels[-1] + leg_h + base_h + 0.25
             frame.append(P.translate(P.box((L * 0.7, 0.04, 0.05)), (-L * 0.15, W / 2 + 0.02, z_rail)))
             frame.append(P.translate(P.box((L, 0.04, 0.05)), (0, -W / 2 - 0.02, z_rail)))
             lx = L / 2 - 0.25
             rungs = [(lx + dx, W / 2 + 0.08, z) for z in np.arange(0.3, z_rail - 0.1, 0.28) for dx in (0,)]
-            frame.append(_boxes(rungs, (0.3, 0.03, 0.03)))
+            frame.append(P.boxes(rungs, (0.3, 0.03, 0.03)))
             frame.append(
-                _boxes([(lx + s * 0.15, W / 2 + 0.08, z_rail / 2) for s in (1, -1)], (0.04, 0.04, z_rail))
+                P.boxes([(lx + s * 0.15, W / 2 + 0.08, z_rail / 2) for s in (1, -1)], (0.04, 0.04, z_rail))
             )
         else:
             shape = rng.uniform()
             if shape < 0.5:
-                legs.append(_boxes([(x, y, leg_h / 2) for x, y in corners], (post, post, leg_h)))
+                legs.append(P.boxes([(x, y, leg_h / 2) for x, y in corners], (post, post, leg_h)))
             else:
                 legs.append(
-                    _rods(
+                    P.rods(
                         [(x, y, 0.0) for x, y in corners],
                         [(x, y, leg_h + 0.02) for x, y in corners],
                         post * 0.5,
@@ -136,10 +136,10 @@ def build(rng: np.random.Generator) -> list[Part]:
             n = int(rng.integers(4, 10))
             ys = np.linspace(-W / 2, W / 2, n)
             boards.append(
-                _boxes([(xh, y, (hh + top0 - 0.1) / 2) for y in ys[1:-1]], (t * 0.6, 0.05, hh - top0 + 0.1))
+                P.boxes([(xh, y, (hh + top0 - 0.1) / 2) for y in ys[1:-1]], (t * 0.6, 0.05, hh - top0 + 0.1))
             )
-            boards.append(_boxes([(xh, 0, hh - 0.03)], (t, W + 0.1, 0.07)))
-            boards.append(_boxes([(xh, s * (W / 2 + 0.03), hh / 2) for s in (1, -1)], (t, 0.07, hh)))
+            boards.append(P.boxes([(xh, 0, hh - 0.03)], (t, W + 0.1, 0.07)))
+            boards.append(P.boxes([(xh, s * (W / 2 + 0.03), hh / 2) for s in (1, -1)], (t, 0.07, hh)))
         else:  # arch: an extruded outline with a round top, standing in the yz plane
             a = np.linspace(0.0, np.pi, 16)
             rise = rng.uniform(0.1, 0.3)
@@ -167,68 +167,3 @@ def build(rng: np.random.Generator) -> list[Part]:
     if duvets:
         parts.append(Part("duvet", P.merge(duvets), draw_material(rng, "fabric")))
     return parts
-
-
-_UNIT_BOX = P.box((1.0, 1.0, 1.0))
-
-
-def _boxes(centres, extents):
-    """Many axis-aligned boxes as one mesh (vectorised; P.box per piece is slow for dozens)."""
-    c = np.atleast_2d(np.asarray(centres, np.float64))
-    e = np.broadcast_to(np.asarray(extents, np.float64), c.shape)
-    verts = c[:, None] + e[:, None] * _UNIT_BOX.vertices[None]
-    faces = _UNIT_BOX.faces[None] + len(_UNIT_BOX.vertices) * np.arange(len(c))[:, None, None]
-    return P._mesh(verts.reshape(-1, 3), faces.reshape(-1, 3))
-
-
-_UNIT: dict[int, object] = {}
-
-
-def _unit_cylinder(segments: int):
-    if segments not in _UNIT:  # radius 1 from z = 0 to z = 1, built once per segment count
-        _UNIT[segments] = P.translate(P.cylinder(1.0, 1.0, segments), (0, 0, 0.5))
-    return _UNIT[segments]
-
-
-def _axle(centre, radius: float, width: float, segments: int = 12):
-    """A cylinder along y centred on ``centre`` (hubs, chainrings, grips)."""
-    c = np.asarray(centre, np.float64)
-    return _rods([c - (0, width / 2, 0)], [c + (0, width / 2, 0)], radius, segments)
-
-
-def _ring(centre, major: float, minor: float, nu: int = 32, nv: int = 8):
-    """A closed torus in the xz plane (axis along y) around ``centre``; vectorised, no sweep."""
-    u = np.linspace(0.0, 2.0 * np.pi, nu, endpoint=False)[:, None]
-    v = np.linspace(0.0, 2.0 * np.pi, nv, endpoint=False)[None, :]
-    rho = np.broadcast_to(major + minor * np.cos(v), (nu, nv))
-    verts = np.stack([rho * np.cos(u), np.broadcast_to(minor * np.sin(v), rho.shape), rho * np.sin(u)], -1)
-    idx = np.arange(nu * nv).reshape(nu, nv)
-    a, b = idx, np.roll(idx, -1, 0)
-    c, d = np.roll(b, -1, 1), np.roll(a, -1, 1)
-    faces = np.concatenate([np.stack([a, b, c], -1).reshape(-1, 3), np.stack([a, c, d], -1).reshape(-1, 3)])
-    verts = verts.reshape(-1, 3) + np.asarray(centre, np.float64)
-    faces = P._outward(verts - np.asarray(centre, np.float64), faces)
-    return P._mesh(verts, faces)
-
-
-def _rod(a, b, radius: float, segments: int = 10):
-    return _rods([a], [b], radius, segments)
-
-
-def _rods(starts, ends, radius, segments: int = 10):
-    """Many cylinders at once (one merged mesh): rod k runs from starts[k] to ends[k]."""
-    a, b = np.atleast_2d(np.asarray(starts, np.float64)), np.atleast_2d(np.asarray(ends, np.float64))
-    unit = _unit_cylinder(segments)
-    d = b - a
-    length = np.linalg.norm(d, axis=1, keepdims=True)
-    w = d / length
-    e = np.where(np.abs(w[:, :1]) > 0.9, [[0.0, 1.0, 0.0]], [[1.0, 0.0, 0.0]])
-    u = np.cross(w, e)
-    u /= np.linalg.norm(u, axis=1, keepdims=True)
-    v = np.cross(w, u)
-    rad = np.broadcast_to(np.asarray(radius, np.float64), (len(a),))[:, None, None]
-    x, y, z = unit.vertices.T
-    verts = a[:, None] + rad * (x[None, :, None] * u[:, None] + y[None, :, None] * v[:, None])
-    verts = verts + z[None, :, None] * length[:, :, None] * w[:, None]
-    faces = unit.faces[None] + len(unit.vertices) * np.arange(len(a))[:, None, None]
-    return P._mesh(verts.reshape(-1, 3), faces.reshape(-1, 3))

@@ -38,7 +38,7 @@ def build(rng: np.random.Generator) -> list[Part]:
         gap = rng.uniform(0.01, 0.03)
         w = (depth - gap * (n - 1)) / n
         xs = -depth / 2 + w / 2 + np.arange(n) * (w + gap)
-        seat = _boxes(np.stack([xs, np.zeros(n), np.full(n, seat_h - thick / 2)], 1), (w, length, thick))
+        seat = P.boxes(np.stack([xs, np.zeros(n), np.full(n, seat_h - thick / 2)], 1), (w, length, thick))
     else:
         seat = P.translate(
             P.rounded_box((depth, length, thick), rng.uniform(0.003, 0.02), 2), (0, 0, seat_h - thick / 2)
@@ -65,14 +65,14 @@ def build(rng: np.random.Generator) -> list[Part]:
             for s in (1, -1):
                 starts.append((s * (depth / 2 - 0.05), y, top))
                 ends.append((s * (depth / 2 - 0.05 + splay), y + np.sign(y) * splay, 0.0))
-        pieces.append(_rods(starts, ends, r, 8 if rng.uniform() < 0.5 else 4))
+        pieces.append(P.rods(starts, ends, r, 8 if rng.uniform() < 0.5 else 4))
         if rng.uniform() < 0.5:  # a long stretcher
-            pieces.append(_rods([(0, ys[0], top * 0.3)], [(0, ys[-1], top * 0.3)], r * 0.7, 8))
+            pieces.append(P.rods([(0, ys[0], top * 0.3)], [(0, ys[-1], top * 0.3)], r * 0.7, 8))
     elif style in ("slab", "stone"):
         t = rng.uniform(0.04, 0.08) if style == "slab" else rng.uniform(0.15, 0.3)
         d = depth * (rng.uniform(0.8, 1.0) if style == "slab" else rng.uniform(0.7, 0.9))
         ys = np.linspace(-length / 2 + inset + t / 2, length / 2 - inset - t / 2, 2)
-        pieces.append(_boxes([(0, y, top / 2) for y in ys], (d, t, top)))
+        pieces.append(P.boxes([(0, y, top / 2) for y in ys], (d, t, top)))
     elif style == "trestle":
         r = rng.uniform(0.02, 0.035)
         starts, ends = [], []
@@ -82,12 +82,12 @@ def build(rng: np.random.Generator) -> list[Part]:
                 ends.append((s * depth * 0.55, y, 0.0))
         starts += [(0, ys[0], top * 0.4)]
         ends += [(0, ys[-1], top * 0.4)]
-        pieces.append(_rods(starts, ends, r, 4))
+        pieces.append(P.rods(starts, ends, r, 4))
     else:  # park: side frames with a leg at each end, carrying the back and the arm
         t = rng.uniform(0.025, 0.045)
         for y in ys:
             pieces.append(
-                _boxes(
+                P.boxes(
                     [(depth / 2 - 0.04, y, top / 2), (-depth / 2 + 0.04, y, top / 2), (0, y, top - 0.03)],
                     [(t * 1.5, t, top), (t * 1.5, t, top), (depth, t, 0.05)],
                 )
@@ -104,8 +104,8 @@ def build(rng: np.random.Generator) -> list[Part]:
         gap = rng.uniform(0.02, 0.06)
         bh = (back_h - gap * (n - 1)) / n if n > 1 else back_h * rng.uniform(0.6, 1.0)
         zs = back_h - bh / 2 - np.arange(n) * (bh + gap)
-        back = _boxes(np.stack([np.zeros(n), np.zeros(n), zs], 1), (thick * 0.8, length, bh))
-        posts = _boxes(
+        back = P.boxes(np.stack([np.zeros(n), np.zeros(n), zs], 1), (thick * 0.8, length, bh))
+        posts = P.boxes(
             [(-thick * 0.4 - 0.012, y, back_h / 2 - 0.05) for y in ys], (0.025, 0.04, back_h + 0.1)
         )
         back = P.merge([back, posts])
@@ -117,75 +117,10 @@ def build(rng: np.random.Generator) -> list[Part]:
         arms = []
         for y in (ys[0], ys[-1]):
             arms.append(
-                _boxes(
+                P.boxes(
                     [(0, y, seat_h + arm_h), (depth / 2 - 0.06, y, seat_h + arm_h / 2)],
                     [(depth * 0.9, 0.05, 0.035), (0.035, 0.03, arm_h)],
                 )
             )
         parts.append(Part("armrests", P.merge(arms), frame_mat))
     return parts
-
-
-_UNIT_BOX = P.box((1.0, 1.0, 1.0))
-
-
-def _boxes(centres, extents):
-    """Many axis-aligned boxes as one mesh (vectorised; P.box per piece is slow for dozens)."""
-    c = np.atleast_2d(np.asarray(centres, np.float64))
-    e = np.broadcast_to(np.asarray(extents, np.float64), c.shape)
-    verts = c[:, None] + e[:, None] * _UNIT_BOX.vertices[None]
-    faces = _UNIT_BOX.faces[None] + len(_UNIT_BOX.vertices) * np.arange(len(c))[:, None, None]
-    return P._mesh(verts.reshape(-1, 3), faces.reshape(-1, 3))
-
-
-_UNIT: dict[int, object] = {}
-
-
-def _unit_cylinder(segments: int):
-    if segments not in _UNIT:  # radius 1 from z = 0 to z = 1, built once per segment count
-        _UNIT[segments] = P.translate(P.cylinder(1.0, 1.0, segments), (0, 0, 0.5))
-    return _UNIT[segments]
-
-
-def _axle(centre, radius: float, width: float, segments: int = 12):
-    """A cylinder along y centred on ``centre`` (hubs, chainrings, grips)."""
-    c = np.asarray(centre, np.float64)
-    return _rods([c - (0, width / 2, 0)], [c + (0, width / 2, 0)], radius, segments)
-
-
-def _ring(centre, major: float, minor: float, nu: int = 32, nv: int = 8):
-    """A closed torus in the xz plane (axis along y) around ``centre``; vectorised, no sweep."""
-    u = np.linspace(0.0, 2.0 * np.pi, nu, endpoint=False)[:, None]
-    v = np.linspace(0.0, 2.0 * np.pi, nv, endpoint=False)[None, :]
-    rho = np.broadcast_to(major + minor * np.cos(v), (nu, nv))
-    verts = np.stack([rho * np.cos(u), np.broadcast_to(minor * np.sin(v), rho.shape), rho * np.sin(u)], -1)
-    idx = np.arange(nu * nv).reshape(nu, nv)
-    a, b = idx, np.roll(idx, -1, 0)
-    c, d = np.roll(b, -1, 1), np.roll(a, -1, 1)
-    faces = np.concatenate([np.stack([a, b, c], -1).reshape(-1, 3), np.stack([a, c, d], -1).reshape(-1, 3)])
-    verts = verts.reshape(-1, 3) + np.asarray(centre, np.float64)
-    faces = P._outward(verts - np.asarray(centre, np.float64), faces)
-    return P._mesh(verts, faces)
-
-
-def _rod(a, b, radius: float, segments: int = 10):
-    return _rods([a], [b], radius, segments)
-
-
-def _rods(starts, ends, radius, segments: int = 10):
-    """Many cylinders at once (one merged mesh): rod k runs from starts[k] to ends[k]."""
-    a, b = np.atleast_2d(np.asarray(starts, np.float64)), np.atleast_2d(np.asarray(ends, np.float64))
-    unit = _unit_cylinder(segments)
-    d = b - a
-    length = np.linalg.norm(d, axis=1, keepdims=True)
-    w = d / length
-    e = np.where(np.abs(w[:, :1]) > 0.9, [[0.0, 1.0, 0.0]], [[1.0, 0.0, 0.0]])
-    u = np.cross(w, e)
-    u /= np.linalg.norm(u, axis=1, keepdims=True)
-    v = np.cross(w, u)
-    rad = np.broadcast_to(np.asarray(radius, np.float64), (len(a),))[:, None, None]
-    x, y, z = unit.vertices.T
-    verts = a[:, None] + rad * (x[None, :, None] * u[:, None] + y[None, :, None] * v[:, None])
-    verts = verts + z[None, :, None] * length[:, :, None] * w[:, None]
-    faces = unit.faces[None] + len(unit.vertices) * np.arange(len(a))[:, None, None]
-    return P._mesh(verts.reshape(-1, 3), faces.reshape(-1, 3))

@@ -23,6 +23,19 @@ def _xz(p, y: float = 0.0) -> np.ndarray:
     return np.array([p[0], y, p[1]], dtype=np.float64)
 
 
+def _axle(centre, radius: float, width: float, segments: int = 12):
+    """A cylinder along y centred on ``centre`` (hubs, chainrings, grips)."""
+    c = np.asarray(centre, np.float64)
+    return P.rod(c - (0, width / 2, 0), c + (0, width / 2, 0), radius, segments)
+
+
+def _ring(centre, major: float, minor: float, nu: int = 32, nv: int = 8):
+    """A closed torus in the xz plane (axis along y) around ``centre`` (tyres, rims)."""
+    return P.translate(
+        P.rotate(P.torus(major, minor, major_segments=nu, minor_segments=nv), np.pi / 2, "x"), centre
+    )
+
+
 def build(rng: np.random.Generator) -> list[Part]:
     style = str(rng.choice(["diamond", "mountain", "step", "bmx"], p=[0.35, 0.3, 0.2, 0.15]))
     r = {"diamond": (0.33, 0.35), "mountain": (0.33, 0.37), "step": (0.31, 0.35), "bmx": (0.24, 0.27)}[style]
@@ -69,7 +82,7 @@ def build(rng: np.random.Generator) -> list[Part]:
         tube(st_top - seat_dir * 0.03, R, tr * 0.6, y * 0.3, y)  # seat stays
         tube(hb, F, tr * 0.75, y * 0.4, y)  # fork blades
     starts, ends, radii = zip(*rods, strict=True)
-    frame.append(_rods(starts, ends, radii))
+    frame.append(P.rods(starts, ends, radii, 10))
 
     # Wheels.
     disc = style == "bmx" and rng.uniform() < 0.4 or rng.uniform() < 0.08
@@ -84,14 +97,14 @@ def build(rng: np.random.Generator) -> list[Part]:
             rim.append(_ring((0, 0, 0), r - 2.2 * tube_t, 0.008, 32, 6))
             a = np.linspace(0.0, 2.0 * np.pi, spokes, endpoint=False)
             tips = (r - 2.2 * tube_t) * np.stack([np.cos(a), np.zeros_like(a), np.sin(a)], 1)
-            rim.append(_rods(np.zeros_like(tips), tips, 0.003, 4))
+            rim.append(P.rods(np.zeros_like(tips), tips, 0.003, 4))
         rims.append(P.translate(P.merge(rim), _xz(c)))
 
     # Seat post, saddle, stem, handlebar.
     saddle_h = rng.uniform(0.08, 0.22) if style != "bmx" else 0.05
     post_top = st_top + seat_dir * saddle_h
     metal = draw_material(rng, "metal")
-    bits = [_rod(_xz(st_top), _xz(post_top), tr * 0.7, 8)]
+    bits = [P.rod(_xz(st_top), _xz(post_top), tr * 0.7, 8)]
     saddle = P.scale(P.sphere(1.0, 12), (0.13, 0.06 if style != "step" else 0.1, 0.025))
     saddle = P.merge([saddle, P.translate(P.scale(P.sphere(1.0, 10), (0.06, 0.045, 0.02)), (0.1, 0, 0))])
     saddle = P.translate(saddle, _xz(post_top + np.array([-0.03, 0.03])))
@@ -103,8 +116,8 @@ def build(rng: np.random.Generator) -> list[Part]:
         bar_style = str(rng.choice(["flat", "riser"]))
     reach = rng.uniform(0.05, 0.12)
     clamp = stem_top + np.array([reach, 0.02])
-    bits.append(_rod(_xz(ht), _xz(stem_top), tr * 0.8, 8))
-    bits.append(_rod(_xz(stem_top), _xz(clamp), tr * 0.7, 8))
+    bits.append(P.rod(_xz(ht), _xz(stem_top), tr * 0.8, 8))
+    bits.append(P.rod(_xz(stem_top), _xz(clamp), tr * 0.7, 8))
     half = {"flat": 0.32, "riser": 0.36, "drop": 0.21, "cruiser": 0.3}[bar_style] * rng.uniform(0.9, 1.1)
     cx, cz = clamp
     if bar_style in ("flat", "riser"):
@@ -150,9 +163,9 @@ def build(rng: np.random.Generator) -> list[Part]:
     arm = 0.17
     for s, a in ((1, crank_a), (-1, crank_a + np.pi)):
         tip = bb + arm * np.array([np.cos(a), np.sin(a)])
-        drive.append(_rod(_xz(bb, s * 0.06), _xz(tip, s * 0.06), 0.01, 8))
+        drive.append(P.rod(_xz(bb, s * 0.06), _xz(tip, s * 0.06), 0.01, 8))
         drive.append(P.translate(P.box((0.09, 0.09, 0.02)), _xz(tip, s * 0.1)))
-    drive.append(_rod(_xz(bb, -0.07), _xz(bb, 0.07), 0.022, 12))  # bottom bracket shell
+    drive.append(P.rod(_xz(bb, -0.07), _xz(bb, 0.07), 0.022, 12))  # bottom bracket shell
 
     paint = draw_material(rng, str(rng.choice(["car_paint", "plastic", "metal"], p=[0.5, 0.35, 0.15])))
     rubber = draw_material(rng, "rubber")
@@ -181,9 +194,9 @@ def build(rng: np.random.Generator) -> list[Part]:
         top = R + np.array([0.02, r + 0.08])
         rack = [P.translate(P.box((0.4, 0.14, 0.012)), _xz(top + np.array([-0.02, 0.0])))]
         for y in (0.07, -0.07):
-            rack.append(_rod(_xz(R, y), _xz(top + np.array([-0.15, 0.0]), y), 0.006, 6))
+            rack.append(P.rod(_xz(R, y), _xz(top + np.array([-0.15, 0.0]), y), 0.006, 6))
             rack.append(
-                _rod(_xz(st_top - seat_dir * 0.05, y * 0.5), _xz(top + np.array([0.15, 0.0]), y), 0.006, 6)
+                P.rod(_xz(st_top - seat_dir * 0.05, y * 0.5), _xz(top + np.array([0.15, 0.0]), y), 0.006, 6)
             )
         parts.append(Part("rack", P.merge(rack), metal))
     if rng.uniform() < 0.25 and style in ("step", "diamond"):  # front basket
@@ -197,7 +210,7 @@ def build(rng: np.random.Generator) -> list[Part]:
         )
     if rng.uniform() < 0.35:
         foot = bb + np.array([-0.25, -bb[1] + 0.005])
-        parts.append(Part("kickstand", _rod(_xz(bb, -0.05), _xz(foot, -0.12), 0.008, 8), metal))
+        parts.append(Part("kickstand", P.rod(_xz(bb, -0.05), _xz(foot, -0.12), 0.008, 8), metal))
     return parts
 
 
@@ -216,56 +229,3 @@ def _open_box(depth: float, width: float, height: float):
         P.translate(P.box((depth, w, height)), (0, -width / 2, 0)),
     ]
     return P.merge(walls)
-
-
-_UNIT: dict[int, object] = {}
-
-
-def _unit_cylinder(segments: int):
-    if segments not in _UNIT:  # radius 1 from z = 0 to z = 1, built once per segment count
-        _UNIT[segments] = P.translate(P.cylinder(1.0, 1.0, segments), (0, 0, 0.5))
-    return _UNIT[segments]
-
-
-def _axle(centre, radius: float, width: float, segments: int = 12):
-    """A cylinder along y centred on ``centre`` (hubs, chainrings, grips)."""
-    c = np.asarray(centre, np.float64)
-    return _rods([c - (0, width / 2, 0)], [c + (0, width / 2, 0)], radius, segments)
-
-
-def _ring(centre, major: float, minor: float, nu: int = 32, nv: int = 8):
-    """A closed torus in the xz plane (axis along y) around ``centre``; vectorised, no sweep."""
-    u = np.linspace(0.0, 2.0 * np.pi, nu, endpoint=False)[:, None]
-    v = np.linspace(0.0, 2.0 * np.pi, nv, endpoint=False)[None, :]
-    rho = np.broadcast_to(major + minor * np.cos(v), (nu, nv))
-    verts = np.stack([rho * np.cos(u), np.broadcast_to(minor * np.sin(v), rho.shape), rho * np.sin(u)], -1)
-    idx = np.arange(nu * nv).reshape(nu, nv)
-    a, b = idx, np.roll(idx, -1, 0)
-    c, d = np.roll(b, -1, 1), np.roll(a, -1, 1)
-    faces = np.concatenate([np.stack([a, b, c], -1).reshape(-1, 3), np.stack([a, c, d], -1).reshape(-1, 3)])
-    verts = verts.reshape(-1, 3) + np.asarray(centre, np.float64)
-    faces = P._outward(verts - np.asarray(centre, np.float64), faces)
-    return P._mesh(verts, faces)
-
-
-def _rod(a, b, radius: float, segments: int = 10):
-    return _rods([a], [b], radius, segments)
-
-
-def _rods(starts, ends, radius, segments: int = 10):
-    """Many cylinders at once (one merged mesh): rod k runs from starts[k] to ends[k]."""
-    a, b = np.atleast_2d(np.asarray(starts, np.float64)), np.atleast_2d(np.asarray(ends, np.float64))
-    unit = _unit_cylinder(segments)
-    d = b - a
-    length = np.linalg.norm(d, axis=1, keepdims=True)
-    w = d / length
-    e = np.where(np.abs(w[:, :1]) > 0.9, [[0.0, 1.0, 0.0]], [[1.0, 0.0, 0.0]])
-    u = np.cross(w, e)
-    u /= np.linalg.norm(u, axis=1, keepdims=True)
-    v = np.cross(w, u)
-    rad = np.broadcast_to(np.asarray(radius, np.float64), (len(a),))[:, None, None]
-    x, y, z = unit.vertices.T
-    verts = a[:, None] + rad * (x[None, :, None] * u[:, None] + y[None, :, None] * v[:, None])
-    verts = verts + z[None, :, None] * length[:, :, None] * w[:, None]
-    faces = unit.faces[None] + len(unit.vertices) * np.arange(len(a))[:, None, None]
-    return P._mesh(verts.reshape(-1, 3), faces.reshape(-1, 3))

@@ -61,7 +61,7 @@ def build(rng: np.random.Generator) -> list[Part]:
         centres.append((-D / 2 + 0.004, 0, (plinth + H) / 2))
         extents.append((0.008, Wd - 0.01, H - plinth - 0.01))
     wood = draw_material(rng, str(rng.choice(["wood", "plastic", "metal"], p=[0.7, 0.2, 0.1])))
-    parts = [Part("carcass", _boxes(centres, extents), wood)]
+    parts = [Part("carcass", P.boxes(centres, extents), wood)]
 
     first = 0
     if rng.uniform() < 0.25:  # doors over the lowest row of compartments
@@ -78,9 +78,11 @@ def build(rng: np.random.Generator) -> list[Part]:
                 ky = d - 0.04 if k == 0 and leaves == 2 else (c + 0.04 if leaves == 2 else d - 0.04)
                 knobs.append(((D / 2 + 0.03, ky, z1 - 0.08), (0.02, 0.02, 0.02)))
         c, e = zip(*doors, strict=True)
-        parts.append(Part("doors", _boxes(c, e), wood if rng.uniform() < 0.5 else draw_material(rng, "wood")))
+        parts.append(
+            Part("doors", P.boxes(c, e), wood if rng.uniform() < 0.5 else draw_material(rng, "wood"))
+        )
         c, e = zip(*knobs, strict=True)
-        parts.append(Part("knobs", _boxes(c, e), draw_material(rng, "metal")))
+        parts.append(Part("knobs", P.boxes(c, e), draw_material(rng, "metal")))
 
     # Books, in three colour groups so a shelf reads as many books.
     fill = rng.uniform(0.3, 1.0) if rng.uniform() < 0.85 else 0.0
@@ -119,17 +121,5 @@ def build(rng: np.random.Generator) -> list[Part]:
             c = np.concatenate([g[0] for g in group])
             e = np.concatenate([g[1] for g in group])
             colour = _BOOK_COLOURS[rng.integers(len(_BOOK_COLOURS))]
-            parts.append(Part(f"books_{k}", _boxes(c, e), Material(colour, roughness=0.7)))
+            parts.append(Part(f"books_{k}", P.boxes(c, e), Material(colour, roughness=0.7)))
     return parts
-
-
-_UNIT_BOX = P.box((1.0, 1.0, 1.0))
-
-
-def _boxes(centres, extents):
-    """Many axis-aligned boxes as one mesh (vectorised; P.box per piece is slow for dozens)."""
-    c = np.atleast_2d(np.asarray(centres, np.float64))
-    e = np.broadcast_to(np.asarray(extents, np.float64), c.shape)
-    verts = c[:, None] + e[:, None] * _UNIT_BOX.vertices[None]
-    faces = _UNIT_BOX.faces[None] + len(_UNIT_BOX.vertices) * np.arange(len(c))[:, None, None]
-    return P._mesh(verts.reshape(-1, 3), faces.reshape(-1, 3))

@@ -28,29 +28,24 @@ _GLASS = {
 }
 
 
+# Per style, the ranges of the body radius, shoulder height and neck height (as fractions of the
+# height) and of the neck radius (a fraction of the body radius; of the height for a flask).
+_PROPORTIONS = {
+    "wine": ((0.11, 0.15), (0.55, 0.7), (0.72, 0.82), (0.3, 0.38)),
+    "beer": ((0.12, 0.16), (0.5, 0.6), (0.7, 0.8), (0.33, 0.42)),
+    "water": ((0.13, 0.2), (0.65, 0.8), (0.85, 0.92), (0.35, 0.5)),
+    "jar": ((0.2, 0.28), (0.75, 0.85), (0.87, 0.92), (0.6, 0.8)),
+    "flask": ((0.2, 0.3), (0.45, 0.6), (0.7, 0.8), (0.04, 0.06)),
+}
+
+
 def build(rng: np.random.Generator) -> list[Part]:
     h = _HEIGHT
     style = str(rng.choice(["wine", "beer", "water", "jar", "flask"], p=[0.3, 0.2, 0.25, 0.1, 0.15]))
-    if style == "wine":
-        r = h * rng.uniform(0.11, 0.15)
-        z_sh, z_neck = h * rng.uniform(0.55, 0.7), h * rng.uniform(0.72, 0.82)
-        r_neck = r * rng.uniform(0.3, 0.38)
-    elif style == "beer":
-        r = h * rng.uniform(0.12, 0.16)
-        z_sh, z_neck = h * rng.uniform(0.5, 0.6), h * rng.uniform(0.7, 0.8)
-        r_neck = r * rng.uniform(0.33, 0.42)
-    elif style == "water":
-        r = h * rng.uniform(0.13, 0.2)
-        z_sh, z_neck = h * rng.uniform(0.65, 0.8), h * rng.uniform(0.85, 0.92)
-        r_neck = r * rng.uniform(0.35, 0.5)
-    elif style == "jar":
-        r = h * rng.uniform(0.2, 0.28)
-        z_sh, z_neck = h * rng.uniform(0.75, 0.85), h * rng.uniform(0.87, 0.92)
-        r_neck = r * rng.uniform(0.6, 0.8)
-    else:  # flask: round belly, narrow neck
-        r = h * rng.uniform(0.2, 0.3)
-        z_sh, z_neck = h * rng.uniform(0.45, 0.6), h * rng.uniform(0.7, 0.8)
-        r_neck = h * rng.uniform(0.04, 0.06)
+    radius, shoulder, neck, neck_radius = _PROPORTIONS[style]
+    r = h * rng.uniform(*radius)
+    z_sh, z_neck = h * rng.uniform(*shoulder), h * rng.uniform(*neck)
+    r_neck = (h if style == "flask" else r) * rng.uniform(*neck_radius)  # a flask's neck is narrow
     z_top = h * 0.97
     if style == "flask":  # a round belly cut flat at the bottom, then the neck
         t = np.linspace(-1.1, 1.25, 12)

@@ -65,7 +65,7 @@ def build(rng: np.random.Generator) -> list[Part]:
         corners = [(sx * (D / 2 - inset), sy * (W / 2 - inset)) for sx in (1, -1) for sy in (1, -1)]
         splay = rng.uniform(0.0, 0.04)
         legs = [
-            _rods(
+            P.rods(
                 [(x, y, lift + 0.01) for x, y in corners],
                 [(x + np.sign(x) * splay, y + np.sign(y) * splay, 0.0) for x, y in corners],
                 r,
@@ -151,9 +151,9 @@ def build(rng: np.random.Generator) -> list[Part]:
             )
     parts = [Part("carcass", P.merge(carcass), body_mat)]
     c, e = zip(*fronts, strict=True)
-    parts.append(Part("fronts", _boxes(c, e), front_mat))
+    parts.append(Part("fronts", P.boxes(c, e), front_mat))
     c, e = zip(*handles, strict=True)
-    parts.append(Part("handles", _boxes(c, e), draw_material(rng, "metal")))
+    parts.append(Part("handles", P.boxes(c, e), draw_material(rng, "metal")))
     if legs:
         parts.append(Part("legs", P.merge(legs), draw_material(rng, str(rng.choice(["wood", "metal"])))))
     return parts
@@ -162,68 +162,3 @@ def build(rng: np.random.Generator) -> list[Part]:
 def _split(a: float, b: float, n: int) -> list[tuple[float, float]]:
     edges = np.linspace(a, b, n + 1)
     return list(zip(edges[:-1], edges[1:], strict=True))
-
-
-_UNIT_BOX = P.box((1.0, 1.0, 1.0))
-
-
-def _boxes(centres, extents):
-    """Many axis-aligned boxes as one mesh (vectorised; P.box per piece is slow for dozens)."""
-    c = np.atleast_2d(np.asarray(centres, np.float64))
-    e = np.broadcast_to(np.asarray(extents, np.float64), c.shape)
-    verts = c[:, None] + e[:, None] * _UNIT_BOX.vertices[None]
-    faces = _UNIT_BOX.faces[None] + len(_UNIT_BOX.vertices) * np.arange(len(c))[:, None, None]
-    return P._mesh(verts.reshape(-1, 3), faces.reshape(-1, 3))
-
-
-_UNIT: dict[int, object] = {}
-
-
-def _unit_cylinder(segments: int):
-    if segments not in _UNIT:  # radius 1 from z = 0 to z = 1, built once per segment count
-        _UNIT[segments] = P.translate(P.cylinder(1.0, 1.0, segments), (0, 0, 0.5))
-    return _UNIT[segments]
-
-
-def _axle(centre, radius: float, width: float, segments: int = 12):
-    """A cylinder along y centred on ``centre`` (hubs, chainrings, grips)."""
-    c = np.asarray(centre, np.float64)
-    return _rods([c - (0, width / 2, 0)], [c + (0, width / 2, 0)], radius, segments)
-
-
-def _ring(centre, major: float, minor: float, nu: int = 32, nv: int = 8):
-    """A closed torus in the xz plane (axis along y) around ``centre``; vectorised, no sweep."""
-    u = np.linspace(0.0, 2.0 * np.pi, nu, endpoint=False)[:, None]
-    v = np.linspace(0.0, 2.0 * np.pi, nv, endpoint=False)[None, :]
-    rho = np.broadcast_to(major + minor * np.cos(v), (nu, nv))
-    verts = np.stack([rho * np.cos(u), np.broadcast_to(minor * np.sin(v), rho.shape), rho * np.sin(u)], -1)
-    idx = np.arange(nu * nv).reshape(nu, nv)
-    a, b = idx, np.roll(idx, -1, 0)
-    c, d = np.roll(b, -1, 1), np.roll(a, -1, 1)
-    faces = np.concatenate([np.stack([a, b, c], -1).reshape(-1, 3), np.stack([a, c, d], -1).reshape(-1, 3)])
-    verts = verts.reshape(-1, 3) + np.asarray(centre, np.float64)
-    faces = P._outward(verts - np.asarray(centre, np.float64), faces)
-    return P._mesh(verts, faces)
-
-
-def _rod(a, b, radius: float, segments: int = 10):
-    return _rods([a], [b], radius, segments)
-
-
-def _rods(starts, ends, radius, segments: int = 10):
-    """Many cylinders at once (one merged mesh): rod k runs from starts[k] to ends[k]."""
-    a, b = np.atleast_2d(np.asarray(starts, np.float64)), np.atleast_2d(np.asarray(ends, np.float64))
-    unit = _unit_cylinder(segments)
-    d = b - a
-    length = np.linalg.norm(d, axis=1, keepdims=True)
-    w = d / length
-    e = np.where(np.abs(w[:, :1]) > 0.9, [[0.0, 1.0, 0.0]], [[1.0, 0.0, 0.0]])
-    u = np.cross(w, e)
-    u /= np.linalg.norm(u, axis=1, keepdims=True)
-    v = np.cross(w, u)
-    rad = np.broadcast_to(np.asarray(radius, np.float64), (len(a),))[:, None, None]
-    x, y, z = unit.vertices.T
-    verts = a[:, None] + rad * (x[None, :, None] * u[:, None] + y[None, :, None] * v[:, None])
-    verts = verts + z[None, :, None] * length[:, :, None] * w[:, None]
-    faces = unit.faces[None] + len(unit.vertices) * np.arange(len(a))[:, None, None]
-    return P._mesh(verts.reshape(-1, 3), faces.reshape(-1, 3))

@@ -51,7 +51,8 @@ def build(rng: np.random.Generator) -> list[Part]:
             ],
             1,
         )
-        keys = _tile(key, offsets[~((gx.ravel() == rows - 1) & (np.abs(gy.ravel() - cols / 2) < cols * 0.2))])
+        space_bar = (gx.ravel() == rows - 1) & (np.abs(gy.ravel() - cols / 2) < cols * 0.2)
+        keys = P.tile(key, offsets[~space_bar])
         space = P.translate(
             P.box((pitch_x * 0.8, cols * 0.4 * pitch_y, 0.0016)),
             (kb_x + kb_d / 2 - pitch_x / 2, 0, t + 0.0018),
@@ -115,11 +116,3 @@ def _shell_material(rng: np.random.Generator) -> Material:
         roughness=float(rng.uniform(0.2, 0.5)),
         metallic=float(rng.uniform(0.6, 0.9)) if metal else 0.0,
     )
-
-
-def _tile(mesh: trimesh.Trimesh, offsets: np.ndarray) -> trimesh.Trimesh:
-    """Copies of ``mesh`` moved by each row of ``offsets``, as one mesh (no Python loop)."""
-    n = len(mesh.vertices)
-    vertices = (mesh.vertices[None] + offsets[:, None]).reshape(-1, 3)
-    faces = (mesh.faces[None] + n * np.arange(len(offsets))[:, None, None]).reshape(-1, 3)
-    return trimesh.Trimesh(vertices, faces, process=False)

@@ -24,31 +24,6 @@ _CHROME = Material((0.8, 0.8, 0.82), roughness=0.15, metallic=1.0)
 _DARK = Material((0.12, 0.12, 0.13), roughness=0.5, metallic=0.4)
 
 
-def _tube(a, b, radius: float, segments: int = 8) -> trimesh.Trimesh:
-    """A capped prism of ``segments`` sides from point ``a`` to point ``b`` (a fast `P.rod`)."""
-    a, b = np.asarray(a, dtype=np.float64), np.asarray(b, dtype=np.float64)
-    axis = (b - a) / np.linalg.norm(b - a)
-    u = np.cross(axis, [0.0, 0.0, 1.0] if abs(axis[2]) < 0.9 else [1.0, 0.0, 0.0])
-    u /= np.linalg.norm(u)
-    v = np.cross(axis, u)
-    t = np.linspace(0.0, 2.0 * np.pi, segments, endpoint=False)
-    ring = radius * (np.cos(t)[:, None] * u + np.sin(t)[:, None] * v)
-    vertices = np.concatenate([a + ring, b + ring, [a, b]])
-    k = np.arange(segments)
-    k1 = (k + 1) % segments
-    n = segments
-    faces = np.concatenate(
-        [
-            np.stack([k, k1, k1 + n], 1),
-            np.stack([k, k1 + n, k + n], 1),
-            np.stack([np.full(n, 2 * n), k1, k], 1),
-            np.stack([np.full(n, 2 * n + 1), k + n, k1 + n], 1),
-        ]
-    )
-    # u x v = axis, so the ring runs counter-clockwise seen from b: the sides face outwards.
-    return trimesh.Trimesh(vertices, faces, process=False)
-
-
 def _wheel(radius: float, tyre: float, spokes: bool):
     a = np.linspace(0.0, 2.0 * np.pi, 8, endpoint=False)  # a torus, lathed (faster than a swept ring)
     tread = P.lathe(
@@ -92,11 +67,11 @@ def build(rng: np.random.Generator) -> list[Part]:
     fork_len = {"sport": 0.75, "cruiser": 0.95, "dirt": 0.95}[style] * rng.uniform(0.95, 1.05)
     direction = np.array([-np.sin(rake), 0.0, np.cos(rake)])
     head = np.array([xf, 0.0, r]) + fork_len * direction
-    fork = [_tube((xf, s * tyre_f * 0.9, r), head + [0, s * tyre_f * 0.9, 0], 0.022, 10) for s in (1, -1)]
+    fork = [P.rod((xf, s * tyre_f * 0.9, r), head + [0, s * tyre_f * 0.9, 0], 0.022, 10) for s in (1, -1)]
     bar_h = {"sport": 0.0, "cruiser": rng.uniform(0.15, 0.3), "dirt": rng.uniform(0.08, 0.15)}[style]
     bar_w = {"sport": 0.32, "cruiser": rng.uniform(0.38, 0.48), "dirt": 0.42}[style]
     bar_x = head[0] - (0.12 if style == "cruiser" else 0.05)
-    bars = [_tube(head, (bar_x, 0, head[2] + bar_h), 0.014, 8)]
+    bars = [P.rod(head, (bar_x, 0, head[2] + bar_h), 0.014, 8)]
     bars.append(
         P.sweep(
             np.array(
@@ -124,11 +99,11 @@ def build(rng: np.random.Generator) -> list[Part]:
     # Frame: from the steering head down to the swingarm pivot and back to the rear axle.
     pivot = np.array([xr + base * 0.38, 0.0, r * 1.05])
     frame = [
-        _tube(head, pivot + [0.1, 0, 0.12], 0.025, 8),
-        _tube(head - [0, 0, 0.1], pivot + [0.15, 0, -0.1], 0.02, 8),
+        P.rod(head, pivot + [0.1, 0, 0.12], 0.025, 8),
+        P.rod(head - [0, 0, 0.1], pivot + [0.15, 0, -0.1], 0.02, 8),
     ]
-    frame += [_tube(pivot + [0, s * tyre_r * 0.8, 0], (xr, s * tyre_r * 0.8, r), 0.02, 8) for s in (1, -1)]
-    frame.append(_tube(pivot + [0, 0, 0.15], (xr + 0.1, 0, seat_z - 0.05), 0.018, 8))
+    frame += [P.rod(pivot + [0, s * tyre_r * 0.8, 0], (xr, s * tyre_r * 0.8, r), 0.02, 8) for s in (1, -1)]
+    frame.append(P.rod(pivot + [0, 0, 0.15], (xr + 0.1, 0, seat_z - 0.05), 0.018, 8))
     parts.append(Part("frame", P.merge(frame), _DARK if rng.uniform() < 0.6 else paint))
     # Engine block with cylinders between the wheels.
     ex = head[0] * 0.35 + pivot[0] * 0.65

@@ -36,13 +36,6 @@ def _side(profile, width: float):
     return P.rotate(P.extrude(np.asarray(profile, dtype=np.float64), width), np.pi / 2, "x")
 
 
-def _tile(mesh: trimesh.Trimesh, offsets: np.ndarray) -> trimesh.Trimesh:
-    n = len(mesh.vertices)
-    vertices = (mesh.vertices[None] + offsets[:, None]).reshape(-1, 3)
-    faces = (mesh.faces[None] + n * np.arange(len(offsets))[:, None, None]).reshape(-1, 3)
-    return trimesh.Trimesh(vertices, faces, process=False)
-
-
 def _keys(
     rng, x_front: float, z: float, width: float, depth: float
 ) -> tuple[trimesh.Trimesh, trimesh.Trimesh]:
@@ -52,13 +45,13 @@ def _keys(
     pitch = width / whites
     y = -width / 2 + pitch * (np.arange(whites) + 0.5)
     white = P.box((depth, pitch * 0.92, 0.02))
-    w = _tile(white, np.stack([np.full(whites, x_front - depth / 2), y, np.full(whites, z + 0.01)], 1))
+    w = P.tile(white, np.stack([np.full(whites, x_front - depth / 2), y, np.full(whites, z + 0.01)], 1))
     pattern = np.array([1, 1, 0, 1, 1, 1, 0])  # a black key after C, D, F, G, A
     start = 5 if whites == 52 else 0  # an 88-key keyboard starts on A
     has = pattern[(np.arange(whites - 1) + start) % 7].astype(bool)
     yb = (y[:-1] + pitch / 2)[has]
     black = P.box((depth * 0.6, pitch * 0.55, 0.02))
-    b = _tile(black, np.stack([np.full(len(yb), x_front - depth * 0.7), yb, np.full(len(yb), z + 0.025)], 1))
+    b = P.tile(black, np.stack([np.full(len(yb), x_front - depth * 0.7), yb, np.full(len(yb), z + 0.025)], 1))
     return w, b
 
 

@@ -11,10 +11,9 @@ from __future__ import annotations
 
 import numpy as np
 import trimesh
-from scipy.spatial import cKDTree
 
 from assets.procedural import primitives as P
-from assets.procedural.asset import Part, Symmetry
+from assets.procedural.asset import Part, Symmetry, rotational_symmetry
 from assets.procedural.materials import draw_material
 
 SIZE_RANGE = (0.3, 0.75)  # largest extent in metres
@@ -27,21 +26,7 @@ _SEG = 32  # angular samples of round shapes
 def SYMMETRY(parts: list[Part]) -> Symmetry:  # the library reads this name
     if parts[0].name == "bolster":
         return Symmetry.continuous("x")
-    v = np.concatenate([p.mesh.vertices for p in parts])
-    v = v - (v.min(0) + v.max(0)) / 2.0
-    tree = cKDTree(v)
-    tol = 1e-6 * float(np.ptp(v, 0).max())
-
-    def invariant(order: int) -> bool:
-        distance, _ = tree.query(v @ P.rotation(2.0 * np.pi / order, "z").T, distance_upper_bound=tol * 2)
-        return bool(np.all(distance < tol))
-
-    if invariant(_SEG):
-        return Symmetry.continuous("z")
-    for order in (4, 2):
-        if invariant(order):
-            return Symmetry.discrete("z", order)
-    return Symmetry.none()
+    return rotational_symmetry(parts, _SEG)
 
 
 def build(rng: np.random.Generator) -> list[Part]:

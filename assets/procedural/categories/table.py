@@ -12,10 +12,9 @@ rectangular: order 2).
 from __future__ import annotations
 
 import numpy as np
-from scipy.spatial import cKDTree
 
 from assets.procedural import primitives as P
-from assets.procedural.asset import Part, Symmetry
+from assets.procedural.asset import Part, Symmetry, rotational_symmetry
 from assets.procedural.materials import draw_material
 
 SIZE_RANGE = (0.5, 2.0)  # largest extent (usually the top's length) in metres
@@ -25,7 +24,7 @@ _SEGMENTS = 32  # every round piece uses it, so a round table is invariant under
 
 
 def SYMMETRY(parts: list[Part]) -> Symmetry:  # the library reads this name
-    return _rotational_symmetry(parts)
+    return rotational_symmetry(parts, _SEGMENTS)
 
 
 def build(rng: np.random.Generator) -> list[Part]:
@@ -179,23 +178,3 @@ def _trestles(rng, top: float, length: float, width: float):
     beam_z = top * rng.uniform(0.25, 0.6)
     pieces.append(P.translate(P.box((2 * x, 0.05, 0.08)), (0, 0, beam_z)))
     return P.merge(pieces)
-
-
-def _rotational_symmetry(parts: list[Part]) -> Symmetry:
-    """The largest rotation group about z (through the bbox centre) that maps the vertices onto
-    themselves; invariance under 2*pi/_SEGMENTS counts as continuous."""
-    v = np.concatenate([p.mesh.vertices for p in parts])
-    v = v - (v.min(0) + v.max(0)) / 2.0
-    tree = cKDTree(v)
-    tol = 1e-6 * float(np.ptp(v, 0).max())
-
-    def invariant(order: int) -> bool:
-        distance, _ = tree.query(v @ P.rotation(2.0 * np.pi / order, "z").T, distance_upper_bound=tol * 2)
-        return bool(np.all(distance < tol))
-
-    if invariant(_SEGMENTS):
-        return Symmetry.continuous("z")
-    for order in (8, 6, 5, 4, 3, 2):
-        if invariant(order):
-            return Symmetry.discrete("z", order)
-    return Symmetry.none()

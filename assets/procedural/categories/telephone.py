@@ -28,19 +28,12 @@ def build(rng: np.random.Generator) -> list[Part]:
     return {"desk": _desk, "rotary": _rotary, "mobile": _mobile, "feature": _feature}[style](rng)
 
 
-def _tile(mesh: trimesh.Trimesh, offsets: np.ndarray) -> trimesh.Trimesh:
-    n = len(mesh.vertices)
-    vertices = (mesh.vertices[None] + offsets[:, None]).reshape(-1, 3)
-    faces = (mesh.faces[None] + n * np.arange(len(offsets))[:, None, None]).reshape(-1, 3)
-    return trimesh.Trimesh(vertices, faces, process=False)
-
-
 def _keypad(rows: int, cols: int, pitch: float, key: trimesh.Trimesh) -> trimesh.Trimesh:
     """A grid of keys in the xy plane centred on the origin (row 0 at +x)."""
     gx, gy = np.meshgrid(
         (np.arange(rows) - (rows - 1) / 2) * -pitch, (np.arange(cols) - (cols - 1) / 2) * pitch, indexing="ij"
     )
-    return _tile(key, np.stack([gx.ravel(), gy.ravel(), np.zeros(gx.size)], 1))
+    return P.tile(key, np.stack([gx.ravel(), gy.ravel(), np.zeros(gx.size)], 1))
 
 
 def _handset(rng, length: float, grip: float) -> trimesh.Trimesh:

@@ -12,7 +12,6 @@ contrasting stripe).
 from __future__ import annotations
 
 import numpy as np
-import trimesh
 
 from assets.procedural import primitives as P
 from assets.procedural.asset import Part, Symmetry
@@ -25,14 +24,6 @@ SYMMETRY = Symmetry.none()
 _GLASS = Material((0.06, 0.08, 0.11), roughness=0.05, metallic=0.2)
 _DARK = Material((0.1, 0.1, 0.1), roughness=0.7, metallic=0.3)
 _WIDTH = 3.0
-
-
-def _tile(mesh: trimesh.Trimesh, offsets) -> trimesh.Trimesh:
-    offsets = np.asarray(offsets, dtype=np.float64)
-    n = len(mesh.vertices)
-    vertices = (mesh.vertices[None] + offsets[:, None]).reshape(-1, 3)
-    faces = (mesh.faces[None] + n * np.arange(len(offsets))[:, None, None]).reshape(-1, 3)
-    return trimesh.Trimesh(vertices, faces, process=False)
 
 
 def _section(width: float, z0: float, z1: float, roof: float, x: float) -> np.ndarray:
@@ -52,7 +43,7 @@ def _bogies(xs, wheel_r: float, axles: int, spacing: float):
         ax = xb + spacing * (np.arange(axles) - (axles - 1) / 2)
         offsets += [(x, s * 0.75, wheel_r) for x in ax for s in (1, -1)]
         frames.append(P.translate(P.box((spacing * axles, 2.2, 0.45)), (xb, 0, wheel_r + 0.1)))
-    return P.merge(frames), _tile(wheel, offsets)
+    return P.merge(frames), P.tile(wheel, offsets)
 
 
 def build(rng: np.random.Generator) -> list[Part]:
@@ -261,9 +252,9 @@ def _steam(rng, length: float, paint) -> list[Part]:
     count = int(rng.integers(2, 5))
     wheel = P.rotate(P.cylinder(drive_r, 0.15, 20), np.pi / 2, "x")
     xs = xr + cab_l * 0.6 + drive_r * 2.2 * np.arange(count)
-    drivers = _tile(wheel, [(x, s * 1.3, drive_r) for x in xs for s in (1, -1)])
+    drivers = P.tile(wheel, [(x, s * 1.3, drive_r) for x in xs for s in (1, -1)])
     lead = P.rotate(P.cylinder(0.45, 0.15, 14), np.pi / 2, "x")
-    leads = _tile(
+    leads = P.tile(
         lead,
         [
             (x, s * 1.3, 0.45)
