@@ -27,8 +27,12 @@ def rigid(R: np.ndarray | None = None, t: np.ndarray | None = None) -> np.ndarra
     return T
 
 
-def look_at(eye: np.ndarray, target: np.ndarray, up: np.ndarray = np.array([0.0, 0.0, 1.0])) -> np.ndarray:
+Z_UP = (0.0, 0.0, 1.0)
+
+
+def look_at(eye: np.ndarray, target: np.ndarray, up: tuple[float, float, float] = Z_UP) -> np.ndarray:
     """world_to_camera (OpenCV) of a camera at ``eye`` looking at ``target``."""
+    up = np.asarray(up, float)
     forward = np.asarray(target, float) - np.asarray(eye, float)
     forward /= np.linalg.norm(forward)
     right = np.cross(forward, up)

@@ -44,6 +44,8 @@ _TABLE: dict[str, tuple[str, bool]] = {
     "quat_loss": ("angles:quaternion_loss", False),
     # positions (pixels)
     "pixel_err": ("positions:pixel_error", False),
+    # plain regression (Pascal1D's normalised azimuth)
+    "mse": ("regression:squared_error", False),
     # segmentation and clustering
     "ari": ("clustering:ari", True),
     "fg_ari": ("clustering:fg_ari", True),

@@ -8,6 +8,7 @@ times. Visibility checks (amodal masks) always use this backend.
 
 from __future__ import annotations
 
+import atexit
 import os
 from collections import OrderedDict
 
@@ -30,8 +31,16 @@ def _pyrender():
 
 def _renderer(width: int, height: int):
     if (width, height) not in _RENDERERS:
+        if not _RENDERERS:
+            atexit.register(_release)
         _RENDERERS[(width, height)] = _pyrender().OffscreenRenderer(width, height)
     return _RENDERERS[(width, height)]
+
+
+def _release() -> None:
+    """At exit only: free the GL contexts while the interpreter can still run their cleanup."""
+    while _RENDERERS:
+        _RENDERERS.popitem()[1].delete()
 
 
 def _part_meshes(asset) -> list:
@@ -41,13 +50,14 @@ def _part_meshes(asset) -> list:
         _MESHES.move_to_end(key)
         return _MESHES[key][1]
     pyrender = _pyrender()
-    from assets.procedural.textures import srgb8, textured_mesh
+    from assets.procedural.textures import textured_mesh
 
     meshes = []
     for part in asset.parts:
         m = part.material
         if m.texture == "solid":
-            colour = (*(srgb8(m.color) / 255.0), 1.0)
+            # linear RGB, as pyrender decodes textures to linear too (and as Cycles shades)
+            colour = (*m.color, 1.0)
             material = pyrender.MetallicRoughnessMaterial(
                 baseColorFactor=colour, metallicFactor=m.metallic, roughnessFactor=m.roughness)
             meshes.append(pyrender.Mesh.from_trimesh(part.mesh, material=material, smooth=False))
