@@ -9,6 +9,7 @@ times. Visibility checks (amodal masks) always use this backend.
 from __future__ import annotations
 
 import atexit
+import contextlib
 import os
 from collections import OrderedDict
 
@@ -38,9 +39,12 @@ def _renderer(width: int, height: int):
 
 
 def _release() -> None:
-    """At exit only: free the GL contexts while the interpreter can still run their cleanup."""
+    """At exit only: free the GL contexts while the interpreter can still run their cleanup (else
+    PyOpenGL prints noise at shutdown). The first delete terminates the shared EGL display, so the
+    others may fail; the process is ending anyway."""
     while _RENDERERS:
-        _RENDERERS.popitem()[1].delete()
+        with contextlib.suppress(Exception):
+            _RENDERERS.popitem()[1].delete()
 
 
 def _part_meshes(asset) -> list:
