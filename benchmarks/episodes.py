@@ -95,6 +95,11 @@ class TaskIndex:
             groups.setdefault(key, []).append(row)
         self.task_keys = sorted(groups)
         self.tasks = [np.asarray(groups[k]) for k in self.task_keys]
+        self.smallest_task = min(len(rows) for rows in self.tasks)
+
+    def max_context(self, k: int) -> int:
+        """``k`` clamped so that every task keeps one target (tiny presets have few views)."""
+        return max(1, min(k, self.smallest_task - 1))
 
     def __len__(self) -> int:
         return len(self.tasks)
@@ -185,7 +190,7 @@ class TrainEpisodes(torch.utils.data.Dataset):
         """The (B, K+T) rows of training step ``step``, its K, and the rng for its hooks."""
         rng = step_rng(self.seed, step)
         tasks = rng.choice(len(self.index), self.tasks_per_batch, replace=False)
-        k = int(rng.integers(self.context_range[0], self.context_range[1] + 1))
+        k = self.index.max_context(int(rng.integers(self.context_range[0], self.context_range[1] + 1)))
         return self.index.pick(tasks, k, self.targets, rng), k, rng
 
     def __getitem__(self, i: int) -> Batch:
@@ -212,6 +217,7 @@ def train_loader(episodes: TrainEpisodes, workers: int = 0) -> torch.utils.data.
 def eval_batches(index: TaskIndex, k: int, targets: int, tasks_per_batch: int) -> Iterator[Batch]:
     """The fixed evaluation episodes of a split: every task once, its draw seeded by its number.
     A generator, so evaluating a large split holds one batch of decoded images at a time."""
+    k = index.max_context(k)
     for first in range(0, len(index), tasks_per_batch):
         group = range(first, min(first + tasks_per_batch, len(index)))
         parts = [index.episode([task], k, targets, step_rng(EVAL_SEED, task)) for task in group]

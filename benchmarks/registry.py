@@ -48,7 +48,27 @@ class MethodEntry:
 DATASETS: Registry[BenchmarkDataset] = Registry("benchmark dataset")
 METHODS: Registry[MethodEntry] = Registry("method")
 
-# Image-regression and pose datasets register here as their recipes land (issues 4, 5, 6, 7).
+TAU = 2 * 3.141592653589793
+
+# The thesis' image-regression benchmarks (chapter 3). Fingerprints are of seed 0 on the pinned
+# software (requirements/constraints.txt); a recipe change bumps its version and these on purpose.
+DATASETS.register("distractor", BenchmarkDataset(
+    "distractor", "distractor", inputs=("image",), label="centre", label_kind="vector",
+    metrics=("pixel_err",), headline="pixel_err",
+    fingerprints={"tiny": "4c52e60cfd3287fd10e2f28fe9a3fead0b7e8c0b2dcf2433a33522702619246e"}))
+DATASETS.register("shapenet1d", BenchmarkDataset(
+    "shapenet1d", "shapenet1d", inputs=("image",), label="azimuth", label_kind="angle", label_period=TAU,
+    metrics=("angular_err_deg", "cos_sin_loss"), headline="angular_err_deg",
+    fingerprints={"tiny": "e6115525b86736a2601a2b8a0b8a420e477fdfea0e054177d2d4d0d4a10e67c2"}))
+DATASETS.register("shapenet2d", BenchmarkDataset(
+    "shapenet2d", "shapenet2d", inputs=("image",), label="quaternion", label_kind="vector",
+    metrics=("quat_loss",), headline="quat_loss",
+    fingerprints={"tiny": "a6215ed5e9bfb95aa197abd0207f44220b87dab6969f264eec10b833d0b4c479"}))
+DATASETS.register("pascal1d", BenchmarkDataset(
+    "pascal1d", "pascal1d", inputs=("image",), label="azimuth_norm", label_kind="vector",
+    metrics=("mse",), headline="mse",
+    fingerprints={"tiny": "525d2b78dcf3b0b7731d65e547b648c7d0575fc1c48d5746e9b6298eb395409f"}))
+# MCMS, Letters, Bottles and the object-discovery sets register here as their recipes land.
 METHODS.register("context-mean", MethodEntry(
     "context-mean", "baselines.context_mean:ContextMean", datasets=("*",), steps=1))
 

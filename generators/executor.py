@@ -7,6 +7,7 @@ the calling process as each task finishes, which is where progress is recorded.
 
 from __future__ import annotations
 
+import contextlib
 import multiprocessing
 import os
 import sys
@@ -19,6 +20,7 @@ from generators.errors import UsageError
 T = TypeVar("T")
 R = TypeVar("R")
 EXECUTORS = ("local", "ray")
+_THREAD_VARIABLES = ("LP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS")
 
 
 def default_workers() -> int:
@@ -52,7 +54,10 @@ def run_tasks(
             on_done(fn(task))
         return
     # spawn, not fork: renderers and torch hold threads and GL contexts that must not be forked.
-    with ProcessPoolExecutor(workers, mp_context=multiprocessing.get_context("spawn")) as pool:
+    # One shard per core already fills the machine: single-threaded BLAS and llvmpipe in the
+    # workers avoid oversubscription (measured: Distractor generation 118 -> 148 images/s).
+    with _single_threaded_children(), ProcessPoolExecutor(
+            workers, mp_context=multiprocessing.get_context("spawn")) as pool:
         pending = {pool.submit(fn, task) for task in tasks}
         try:
             while pending:
@@ -63,6 +68,21 @@ def run_tasks(
             for future in pending:
                 future.cancel()
             raise
+
+
+@contextlib.contextmanager
+def _single_threaded_children():
+    saved = {k: os.environ.get(k) for k in _THREAD_VARIABLES}
+    for key in _THREAD_VARIABLES:
+        os.environ.setdefault(key, "1")
+    try:
+        yield
+    finally:
+        for key, value in saved.items():
+            if value is None:
+                os.environ.pop(key, None)
+            else:
+                os.environ[key] = value
 
 
 def _run_ray(

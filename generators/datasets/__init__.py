@@ -10,3 +10,7 @@ from generators.recipe import Recipe
 from generators.registry import Registry
 
 RECIPES: Registry[type[Recipe]] = Registry("recipe")
+RECIPES.register("distractor", "generators.datasets.distractor:Distractor")
+RECIPES.register("shapenet1d", "generators.datasets.shapenet1d:ShapeNet1D")
+RECIPES.register("shapenet2d", "generators.datasets.shapenet2d:ShapeNet2D")
+RECIPES.register("pascal1d", "generators.datasets.pascal1d:Pascal1D")

@@ -1,9 +1,11 @@
 """The raster backend: pyrender offscreen over EGL (OSMesa as the fallback).
 
-Milliseconds per frame on a CPU (Mesa llvmpipe), the GPU where there is one. One renderer per
-process and frame size is kept alive (deleting one breaks the next EGL context in the process), and
-the pyrender meshes of recently used assets are cached, since a dataset renders each object many
-times. Visibility checks (amodal masks) always use this backend.
+Milliseconds per frame on a CPU (Mesa llvmpipe), the GPU where there is one. Per process and frame
+size there is one renderer and one persistent pyrender scene holding the meshes of recently used
+assets: a frame only moves and shows the ones it needs, so nothing is uploaded twice (deleting a
+renderer also breaks the next EGL context in the process, so they live until exit). The solid
+parts of an asset are drawn as one vertex-coloured mesh, textured parts as their own meshes:
+pyrender's cost is mostly per draw call. Visibility checks (amodal masks) always use this backend.
 """
 
 from __future__ import annotations
@@ -12,15 +14,14 @@ import atexit
 import contextlib
 import os
 from collections import OrderedDict
+from dataclasses import dataclass, field
 
 import numpy as np
 
 from generators.scene import Frame, Scene
 
 _GL_FLIP = np.diag([1.0, -1.0, -1.0, 1.0])  # OpenCV camera axes <-> OpenGL camera axes
-_RENDERERS: dict[tuple[int, int], object] = {}
-_MESHES: OrderedDict[int, tuple[object, list]] = OrderedDict()
-_MESH_CACHE = 64
+_ASSETS_PER_CONTEXT = 24  # hidden nodes still cost pyrender a little per frame
 
 
 def _pyrender():
@@ -30,47 +31,93 @@ def _pyrender():
     return pyrender
 
 
-def _renderer(width: int, height: int):
-    if (width, height) not in _RENDERERS:
-        if not _RENDERERS:
+@dataclass
+class _Context:
+    renderer: object
+    world: object  # the persistent pyrender.Scene
+    camera: object | None = None
+    lights: list = field(default_factory=list)
+    assets: OrderedDict = field(default_factory=OrderedDict)  # id(asset) -> (asset, meshes, nodes)
+
+
+_CONTEXTS: dict[tuple[int, int], _Context] = {}
+
+
+def _context(width: int, height: int) -> _Context:
+    if (width, height) not in _CONTEXTS:
+        pyrender = _pyrender()
+        if not _CONTEXTS:
             atexit.register(_release)
-        _RENDERERS[(width, height)] = _pyrender().OffscreenRenderer(width, height)
-    return _RENDERERS[(width, height)]
+        _CONTEXTS[(width, height)] = _Context(pyrender.OffscreenRenderer(width, height),
+                                              pyrender.Scene(bg_color=(0.0, 0.0, 0.0, 0.0)))
+    return _CONTEXTS[(width, height)]
 
 
 def _release() -> None:
     """At exit only: free the GL contexts while the interpreter can still run their cleanup (else
     PyOpenGL prints noise at shutdown). The first delete terminates the shared EGL display, so the
     others may fail; the process is ending anyway."""
-    while _RENDERERS:
+    while _CONTEXTS:
         with contextlib.suppress(Exception):
-            _RENDERERS.popitem()[1].delete()
+            _CONTEXTS.popitem()[1].renderer.delete()
 
 
-def _part_meshes(asset) -> list:
-    """pyrender meshes of an asset's parts (textured where the material has a pattern), cached."""
-    key = id(asset)
-    if key in _MESHES and _MESHES[key][0] is asset:
-        _MESHES.move_to_end(key)
-        return _MESHES[key][1]
+def _asset_meshes(asset) -> list:
+    """pyrender meshes of an asset: its solid parts merged into one vertex-coloured mesh (linear
+    RGB, as pyrender decodes textures to linear and as Cycles shades), each textured part alone."""
+    import trimesh
+
     pyrender = _pyrender()
     from assets.procedural.textures import textured_mesh
 
+    solid = [p for p in asset.parts if p.material.texture == "solid"]
     meshes = []
+    if solid:
+        pieces = []
+        for part in solid:
+            piece = part.mesh.copy()
+            rgb = np.clip(np.asarray(part.material.color) * 255.0 + 0.5, 0, 255)
+            rgba = np.tile(np.append(rgb, 255).astype(np.uint8), (len(piece.faces), 1))
+            piece.visual = trimesh.visual.ColorVisuals(piece, face_colors=rgba)
+            pieces.append(piece)
+        merged = trimesh.util.concatenate(pieces) if len(pieces) > 1 else pieces[0]
+        material = pyrender.MetallicRoughnessMaterial(
+            baseColorFactor=(1.0, 1.0, 1.0, 1.0),
+            metallicFactor=float(np.median([p.material.metallic for p in solid])),
+            roughnessFactor=float(np.median([p.material.roughness for p in solid])))
+        mesh = pyrender.Mesh.from_trimesh(merged, smooth=False)  # a material here would drop the colours
+        mesh.primitives[0].material = material
+        meshes.append(mesh)
     for part in asset.parts:
-        m = part.material
-        if m.texture == "solid":
-            # linear RGB, as pyrender decodes textures to linear too (and as Cycles shades)
-            colour = (*m.color, 1.0)
-            material = pyrender.MetallicRoughnessMaterial(
-                baseColorFactor=colour, metallicFactor=m.metallic, roughnessFactor=m.roughness)
-            meshes.append(pyrender.Mesh.from_trimesh(part.mesh, material=material, smooth=False))
-        else:
-            meshes.append(pyrender.Mesh.from_trimesh(textured_mesh(part.mesh, m), smooth=False))
-    _MESHES[key] = (asset, meshes)
-    while len(_MESHES) > _MESH_CACHE:
-        _MESHES.popitem(last=False)
+        if part.material.texture != "solid":
+            meshes.append(pyrender.Mesh.from_trimesh(textured_mesh(part.mesh, part.material), smooth=False))
     return meshes
+
+
+def _nodes_for(ctx: _Context, asset, pose: np.ndarray, used: set[int]) -> list:
+    """Nodes showing ``asset`` at ``pose``; a second use of one asset in a frame gets extra nodes."""
+    key = id(asset)
+    entry = ctx.assets.get(key)
+    if entry is None or entry[0] is not asset:
+        if entry is not None:
+            _drop(ctx, key)
+        meshes = _asset_meshes(asset)
+        ctx.assets[key] = (asset, meshes, [ctx.world.add(m, pose=pose) for m in meshes])
+        while len(ctx.assets) > _ASSETS_PER_CONTEXT:
+            _drop(ctx, next(iter(ctx.assets)))
+    ctx.assets.move_to_end(key)
+    _, meshes, nodes = ctx.assets[key]
+    if key in used:
+        return [ctx.world.add(m, pose=pose, name="extra") for m in meshes]
+    used.add(key)
+    for node in nodes:
+        ctx.world.set_pose(node, pose)
+    return nodes
+
+
+def _drop(ctx: _Context, key: int) -> None:
+    for node in ctx.assets.pop(key)[2]:
+        ctx.world.remove_node(node)
 
 
 def _light_pose(direction: np.ndarray, position: np.ndarray) -> np.ndarray:
@@ -86,84 +133,103 @@ def _light_pose(direction: np.ndarray, position: np.ndarray) -> np.ndarray:
     return pose
 
 
-def _build(scene: Scene):
+def _camera_to_world(world_to_camera: np.ndarray) -> np.ndarray:
+    R, t = world_to_camera[:3, :3], world_to_camera[:3, 3]
+    inverse = np.eye(4)
+    inverse[:3, :3], inverse[:3, 3] = R.T, -R.T @ t
+    return inverse
+
+
+def _prepare(scene: Scene) -> tuple[_Context, list[list]]:
+    """Point the persistent scene at ``scene``: camera, lights, and only its objects visible."""
     pyrender = _pyrender()
-    world = pyrender.Scene(bg_color=(0.0, 0.0, 0.0, 0.0), ambient_light=np.full(3, scene.ambient))
-    nodes: list[list] = []
-    for obj in scene.objects:
-        nodes.append([world.add(mesh, pose=obj.pose) for mesh in _part_meshes(obj.asset)])
     cam = scene.camera
+    ctx = _context(cam.width, cam.height)
+    world = ctx.world
+    for node in [n for n in world.mesh_nodes if n.name == "extra"]:
+        world.remove_node(node)
+    for _, meshes, _ in ctx.assets.values():
+        for mesh in meshes:
+            mesh.is_visible = False
+    used: set[int] = set()
+    nodes = [_nodes_for(ctx, obj.asset, obj.pose, used) for obj in scene.objects]
+    for part_nodes in nodes:
+        for node in part_nodes:
+            node.mesh.is_visible = True
+    world.ambient_light = np.full(3, scene.ambient)
+    if ctx.camera is not None:
+        world.remove_node(ctx.camera)
     K = cam.K
     # OpenCV puts pixel i's centre at coordinate i, OpenGL at i + 0.5: shift the principal point so
     # that a point K projects to u lands on the centre of pixel u.
     camera = pyrender.IntrinsicsCamera(K[0, 0], K[1, 1], K[0, 2] + 0.5, K[1, 2] + 0.5,
                                        znear=cam.znear, zfar=cam.zfar)
-    world.add(camera, pose=np.linalg.inv(cam.world_to_camera) @ _GL_FLIP)
+    ctx.camera = world.add(camera, pose=_camera_to_world(cam.world_to_camera) @ _GL_FLIP)
+    for node in ctx.lights:
+        world.remove_node(node)
+    ctx.lights = []
     for light in scene.lights:
         colour = np.asarray(light.color, float)
         if light.kind == "directional":
-            node = pyrender.DirectionalLight(color=colour, intensity=light.intensity)
+            source = pyrender.DirectionalLight(color=colour, intensity=light.intensity)
         elif light.kind == "point":
-            node = pyrender.PointLight(color=colour, intensity=light.intensity)
+            source = pyrender.PointLight(color=colour, intensity=light.intensity)
         else:
-            node = pyrender.SpotLight(color=colour, intensity=light.intensity,
-                                      outer_cone_angle=light.spot_angle)
-        world.add(node, pose=_light_pose(light.direction, np.asarray(light.position, float)))
-    return world, nodes
+            source = pyrender.SpotLight(color=colour, intensity=light.intensity,
+                                        outer_cone_angle=light.spot_angle)
+        pose = _light_pose(light.direction, np.asarray(light.position, float))
+        ctx.lights.append(world.add(source, pose=pose))
+    return ctx, nodes
 
 
 def _composite(rgba: np.ndarray, background) -> tuple[np.ndarray, np.ndarray]:
+    """pyrender's RGBA is premultiplied by coverage: out = rgb + background * (1 - alpha)."""
     alpha = rgba[..., 3:4].astype(np.float32) / 255.0
     if isinstance(background, np.ndarray) and background.ndim == 3:
         bg = background[..., :3].astype(np.float32)
     else:
         bg = np.asarray(background, np.float32) * 255.0
-    rgb = rgba[..., :3].astype(np.float32) * alpha + bg * (1.0 - alpha)
+    rgb = rgba[..., :3].astype(np.float32) + bg * (1.0 - alpha)
     return np.clip(rgb + 0.5, 0, 255).astype(np.uint8), rgba[..., 3].copy()
+
+
+def _segment(ctx: _Context, nodes: list[list], codes: list[int]) -> np.ndarray:
+    pyrender = _pyrender()
+    seg_map = {node: (c & 255, (c >> 8) & 255, 0) for part_nodes, c in zip(nodes, codes, strict=True)
+               for node in part_nodes}
+    seg, _ = ctx.renderer.render(ctx.world, flags=pyrender.RenderFlags.SEG, seg_node_map=seg_map)
+    return seg[..., 0].astype(np.uint16) | (seg[..., 1].astype(np.uint16) << 8)
 
 
 def render(scene: Scene, instances: bool = True) -> Frame:
     """Colour, depth and (unless ``instances=False``) the instance map of ``scene``."""
     pyrender = _pyrender()
-    cam = scene.camera
-    renderer = _renderer(cam.width, cam.height)
-    world, nodes = _build(scene)
-    rgba, depth = renderer.render(world, flags=pyrender.RenderFlags.RGBA)
+    ctx, nodes = _prepare(scene)
+    rgba, depth = ctx.renderer.render(ctx.world, flags=pyrender.RenderFlags.RGBA)
     rgb, alpha = _composite(rgba, scene.background)
+    cam = scene.camera
     instance = np.zeros((cam.height, cam.width), np.uint16)
     if instances and scene.objects:
-        seg_map = {}
-        for obj, part_nodes in zip(scene.objects, nodes, strict=True):
-            code = obj.instance_id
-            for node in part_nodes:
-                seg_map[node] = (code & 255, (code >> 8) & 255, 0)
-        seg, _ = renderer.render(world, flags=pyrender.RenderFlags.SEG, seg_node_map=seg_map)
-        instance = seg[..., 0].astype(np.uint16) | (seg[..., 1].astype(np.uint16) << 8)
+        instance = _segment(ctx, nodes, [obj.instance_id for obj in scene.objects])
     return Frame(rgb=rgb, depth=depth.astype(np.float32), instance=instance, alpha=alpha)
 
 
 def amodal_masks(scene: Scene) -> np.ndarray:
     """(N, H, W) bool: where each object would be seen if it were alone. Rendered with the same
     segmentation pass as the instance map, so that modal and amodal masks share their edges."""
-    pyrender = _pyrender()
+    ctx, nodes = _prepare(scene)
     cam = scene.camera
-    renderer = _renderer(cam.width, cam.height)
-    world, nodes = _build(scene)
     masks = np.zeros((len(scene.objects), cam.height, cam.width), bool)
-    for i in range(len(scene.objects)):
-        # only object i in the segmentation map: the others are drawn in black but still occlude,
-        # so hide them (their meshes are shared through the cache: always restore)
-        try:
+    try:
+        for i in range(len(scene.objects)):
             for j, part_nodes in enumerate(nodes):
                 for node in part_nodes:
                     node.mesh.is_visible = i == j
-            seg_map = {node: (255, 255, 255) for node in nodes[i]}
-            seg, _ = renderer.render(world, flags=pyrender.RenderFlags.SEG, seg_node_map=seg_map)
-        finally:
-            for part_nodes in nodes:
-                for node in part_nodes:
-                    node.mesh.is_visible = True
-        masks[i] = seg[..., 0] > 0
+            masks[i] = _segment(ctx, [nodes[i]], [1]) > 0
+    finally:
+        for part_nodes in nodes:
+            for node in part_nodes:
+                node.mesh.is_visible = True
     return masks
 
 

@@ -1,0 +1,220 @@
+"""What the image-regression recipes share: normalised objects on a turntable in front of one camera.
+
+The recipes (distractor, shapenet1d, shapenet2d, pascal1d) describe content; this module holds the
+studio they render it in:
+
+- Objects are library instances (or meshes from ``--assets DIR``) scaled to a unit bounding-box
+  diagonal, so their bounding sphere has radius 0.5 about the canonical origin.
+- World z is up. The camera looks at the world origin from ``distance`` metres at ``elevation``
+  above the horizon, from the +x side, so an object at azimuth 0 shows its front (canonical +x).
+- Azimuth is a rotation of the object about its up axis (world z), counter-clockwise seen from
+  above. Stored poses are object-to-camera (OpenCV), as everywhere in mvsuite.
+- Two lights fixed in the world (a key light from the upper left of the camera and a fill from
+  the right) and some ambient light, so shading turns with the object.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Iterator, Sequence
+from dataclasses import dataclass
+from functools import lru_cache
+from pathlib import Path
+
+import numpy as np
+
+from assets.procedural import CATEGORIES
+from assets.procedural.asset import Asset
+from generators.errors import UsageError
+from generators.render import RENDERERS, render
+from generators.scene import Camera, Frame, Light, Scene, SceneObject, intrinsics, look_at, rigid
+
+FOV_DEG = 35.0  # vertical (= horizontal) field of view of the square images
+RADIUS = 0.5  # bounding-sphere radius of a unit-diagonal object about its bbox centre
+DISTANCE = 1.8  # camera to object centre in the pose sets: the bounding sphere just fits the view
+WHITE = (1.0, 1.0, 1.0)
+BLACK = (0.0, 0.0, 0.0)
+_LIGHTS = (
+    Light("directional", np.array([2.0, 1.5, 3.0]), intensity=3.0),
+    Light("directional", np.array([1.0, -2.0, 0.5]), intensity=1.2),
+)
+_AMBIENT = 0.35
+
+
+def check_common(config, *, min_size: int = 16) -> None:
+    """The validation every recipe config shares (fields: renderer, assets, size, views,
+    objects_per_shard, asset_seed)."""
+    if config.renderer not in RENDERERS:
+        raise UsageError(f"unknown --renderer {config.renderer!r} (choose from: {', '.join(RENDERERS)})")
+    if config.size < min_size:
+        raise UsageError(f"--size must be at least {min_size} pixels, got {config.size}")
+    if config.views < 1:
+        raise UsageError(f"--views must be at least 1, got {config.views}")
+    if config.objects_per_shard < 1:
+        raise UsageError(f"--objects-per-shard must be at least 1, got {config.objects_per_shard}")
+    if config.asset_seed < 0:
+        raise UsageError(f"--asset-seed must be non-negative, got {config.asset_seed}")
+
+
+def check_categories(train: tuple[str, ...], test: tuple[str, ...], assets: str | None) -> None:
+    if not train:
+        raise UsageError("--train-categories must name at least one category")
+    if set(train) & set(test):
+        raise UsageError(f"categories in both --train-categories and --test-categories: "
+                         f"{', '.join(sorted(set(train) & set(test)))}")
+    if assets is None:  # a user folder may name its categories as it likes; checked in plan()
+        unknown = [c for c in (*train, *test) if c not in CATEGORIES]
+        if unknown:
+            raise UsageError(f"unknown category {unknown[0]!r} (see: mvgen assets list)")
+
+
+def check_assets(assets: str | None, needed: dict[str, int]) -> None:
+    """Fail early (in the planning process) if ``--assets DIR`` lacks a category or instances."""
+    if assets is None:
+        return
+    folder = _mesh_folder(assets)
+    for category, count in needed.items():
+        have = folder.count(category) if category in folder.categories else 0
+        if have < count:
+            raise UsageError(f"--assets {assets}: category {category!r} has {have} meshes, "
+                             f"this config needs {count}")
+
+
+@lru_cache(maxsize=4)
+def _mesh_folder(root: str):
+    from assets.folder import MeshFolder
+
+    if not Path(root).is_dir():
+        raise UsageError(f"--assets {root}: no such folder")
+    return MeshFolder(root)
+
+
+@lru_cache(maxsize=96)
+def load_asset(category: str, instance: int, seed: int, assets: str | None = None) -> Asset:
+    """A unit-diagonal object, the same Python object on every call while cached, so that the
+    raster backend's per-asset mesh cache hits for all views of it."""
+    if assets is None:
+        from assets.procedural import make_object
+
+        return make_object(category, instance, seed, normalize=True)
+    return _mesh_folder(assets).make_object(category, instance, seed, normalize=True)
+
+
+def rot_z(angle: float) -> np.ndarray:
+    c, s = np.cos(angle), np.sin(angle)
+    return np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
+
+
+def camera(size: int, distance: float, elevation: float) -> Camera:
+    """The studio camera: square ``size`` pixels, looking at the origin (see the module docstring)."""
+    eye = distance * np.array([np.cos(elevation), 0.0, np.sin(elevation)])
+    K = intrinsics(size, size, np.radians(FOV_DEG))
+    return Camera(K, size, size, look_at(eye, np.zeros(3)), znear=0.05, zfar=4.0 * distance + 10.0)
+
+
+def studio(cam: Camera, background=WHITE) -> Scene:
+    """An empty scene with the studio lights; recipes set ``scene.objects`` per image."""
+    return Scene(cam, [], list(_LIGHTS), background=background, ambient=_AMBIENT)
+
+
+def place(cam: Camera, asset: Asset, R: np.ndarray, t: np.ndarray, instance_id: int = 1) -> SceneObject:
+    """The scene object whose object-to-camera pose is (R, t)."""
+    R_cw, t_cw = cam.world_to_camera[:3, :3], cam.world_to_camera[:3, 3]
+    # The rigid inverse by hand: np.linalg.inv wakes OpenBLAS threads, slow next to llvmpipe's.
+    return SceneObject(asset, rigid(R_cw.T @ R, R_cw.T @ (t - t_cw)), instance_id)
+
+
+def draw(scene: Scene, renderer: str) -> Frame:
+    """Render without the instance pass on the raster backend (the recipes get their masks from
+    depth and geometry)."""
+    return render(scene, renderer, instances=False) if renderer == "raster" else render(scene, renderer)
+
+
+def grey(rgb: np.ndarray) -> np.ndarray:
+    """ITU-R 601 luma of sRGB uint8 pixels (what PIL's "L" mode gives), in integer arithmetic."""
+    weighted = rgb.astype(np.uint32) @ np.array([19595, 38470, 7471], np.uint32)
+    return ((weighted + 32768) >> 16).astype(np.uint8)
+
+
+def coverage(frame: Frame) -> np.ndarray:
+    """uint8 coverage of the objects (255 inside), from the renderer's alpha or else its depth."""
+    if frame.alpha is not None:
+        return frame.alpha
+    return np.where(frame.depth > 0, 255, 0).astype(np.uint8)
+
+
+def quaternion(R: np.ndarray) -> np.ndarray:
+    """Unit quaternion (w, x, y, z) of a rotation matrix, with w >= 0 (q and -q are the same)."""
+    m = np.asarray(R, float)
+    # The largest of the four candidates keeps the division well conditioned (Shepperd's method).
+    trace = np.trace(m)
+    k = int(np.argmax([trace, m[0, 0], m[1, 1], m[2, 2]]))
+    if k == 0:
+        s = 2.0 * np.sqrt(1.0 + trace)
+        q = [0.25 * s, (m[2, 1] - m[1, 2]) / s, (m[0, 2] - m[2, 0]) / s, (m[1, 0] - m[0, 1]) / s]
+    else:
+        i, j, n = (k - 1, k % 3, (k + 1) % 3)
+        s = 2.0 * np.sqrt(1.0 + m[i, i] - m[j, j] - m[n, n])
+        q = np.empty(4)
+        q[0] = (m[n, j] - m[j, n]) / s
+        q[1 + i] = 0.25 * s
+        q[1 + j] = (m[j, i] + m[i, j]) / s
+        q[1 + n] = (m[n, i] + m[i, n]) / s
+    q = np.asarray(q, float)
+    q /= np.linalg.norm(q)
+    return -q if q[0] < 0 else q
+
+
+def object_splits_exact(train: Sequence[str], test: Sequence[str], per_category: int, held_out_objects: int,
+                        test_cc_objects: int) -> dict[str, list[tuple[str, int]]]:
+    """`generators.splits.object_splits` with a count of held-out objects instead of a fraction."""
+    from generators.splits import object_splits
+
+    # ceil((k - 1/2) / n * n) == k exactly, whatever the rounding of the division
+    fraction = (held_out_objects - 0.5) / per_category if held_out_objects else 0.0
+    return object_splits(train, test, per_category, fraction, test_cc_objects)
+
+
+@dataclass(frozen=True)
+class View:
+    """One rendering of a turntable object, angles relative to the object's canonical pose."""
+
+    category: str
+    instance: int
+    index: int
+    azimuth: float  # radians, about the object's up axis
+    elevation: float  # radians, of the camera above the canonical view
+    R: np.ndarray  # object-to-camera
+    t: np.ndarray
+    K: np.ndarray
+    canonical_R: np.ndarray  # object-to-camera rotation of the canonical view (azimuth = elevation = 0)
+    frame: Frame
+
+
+def orbit(
+    objects: Sequence[tuple[str, int]], config, rng: np.random.Generator,
+    angles: Callable[[np.random.Generator], tuple[float, float]], base_elevation: float = 0.0,
+    background=WHITE,
+) -> Iterator[tuple[View, np.random.Generator]]:
+    """``config.views`` renderings of each object, with the object's own random stream.
+
+    Each object gets a random canonical azimuth in [0, 2*pi): its canonical view is the camera at
+    ``base_elevation`` with the object turned by that azimuth. A view draws (azimuth, elevation)
+    with ``angles`` from the object's stream, turns the object by the canonical azimuth plus
+    ``azimuth`` and raises the camera by ``elevation``. The stream is yielded too, for anything
+    else a recipe draws per view (a background).
+    """
+    size = config.size
+    base = camera(size, DISTANCE, base_elevation)
+    scene = studio(base, background)
+    for (category, instance), obj_rng in zip(objects, rng.spawn(len(objects)), strict=True):
+        asset = load_asset(category, instance, config.asset_seed, config.assets)
+        canonical = obj_rng.uniform(0.0, 2.0 * np.pi)
+        canonical_R = base.world_to_camera[:3, :3] @ rot_z(canonical)
+        for index in range(config.views):
+            azimuth, elevation = angles(obj_rng)
+            scene.camera = camera(size, DISTANCE, base_elevation + elevation) if elevation else base
+            scene.objects = [SceneObject(asset, rigid(rot_z(canonical + azimuth)), 1)]
+            frame = draw(scene, config.renderer)
+            R, t = scene.object_to_camera(0)
+            yield View(category, instance, index, azimuth, elevation, R, t, scene.camera.K.copy(),
+                       canonical_R, frame), obj_rng
