@@ -63,7 +63,7 @@ DATASETS.register("shapenet1d", BenchmarkDataset(
 DATASETS.register("shapenet2d", BenchmarkDataset(
     "shapenet2d", "shapenet2d", inputs=("image",), label="quaternion", label_kind="vector",
     metrics=("quat_loss",), headline="quat_loss",
-    fingerprints={"tiny": "a6215ed5e9bfb95aa197abd0207f44220b87dab6969f264eec10b833d0b4c479"}))
+    fingerprints={"tiny": "2eea22a3e26e5f1d84d6f45f94484ebdc3c04ef21661ec051aa5bb68c4ab7939"}))
 DATASETS.register("pascal1d", BenchmarkDataset(
     "pascal1d", "pascal1d", inputs=("image",), label="azimuth_norm", label_kind="vector",
     metrics=("mse",), headline="mse",

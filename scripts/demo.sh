@@ -1,13 +1,22 @@
 #!/usr/bin/env bash
-# The demo of `make demo`: make a tiny dataset, then show, verify and preview it.
-# Rerunning it resumes (verifies and keeps) what is already there.
+# The demo of `make demo`: the object library, a tiny Distractor dataset (made, inspected,
+# verified, previewed), the context-mean baseline on it and the leaderboard table.
+# Rerunning it verifies and keeps what is already there.
 set -euo pipefail
 dir=${1:?usage: demo.sh DIR}
 mvgen=.venv/bin/mvgen
+mvbench=.venv/bin/mvbench
+home=${MVSUITE_HOME:-$HOME/.cache/mvsuite}
+data="$home/datasets/distractor-tiny"
 mkdir -p "$dir"
-echo "== recipes"; $mvgen list
-echo "== make (tiny)"
-$mvgen make tests.generators.toy_recipe:Toy --preset tiny --out "$dir/toy-tiny"
-echo "== info"; $mvgen info "$dir/toy-tiny"
-echo "== verify"; $mvgen verify "$dir/toy-tiny"
-echo "== preview"; $mvgen preview "$dir/toy-tiny" --out "$dir/toy-tiny.png"
+echo "== recipes";                 $mvgen list
+echo "== object library";          $mvgen assets preview --category chair --n 16 --out "$dir/chairs.png"
+echo "== make distractor (tiny)";  $mvgen make distractor --preset tiny
+echo "== info";                    $mvgen info "$data"
+echo "== verify";                  $mvgen verify "$data"
+echo "== preview";                 $mvgen preview "$data" --out "$dir/distractor-tiny.png"
+echo "== baseline";                $mvbench run --method context-mean --dataset distractor --preset tiny \
+                                     --seeds 0,1,2 --out "$dir/runs" --resume --quiet
+echo "== leaderboard";             $mvbench report "$dir/runs" --out "$dir/leaderboard"
+sed -n '/^## /,$p' "$dir/leaderboard/README.md"
+echo "== done: pictures and tables in $dir"

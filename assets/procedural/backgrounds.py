@@ -172,12 +172,15 @@ def _random_crop(rng: np.random.Generator, photo: np.ndarray, aspect: float) -> 
 
 
 def _resize(image: np.ndarray, height: int, width: int) -> np.ndarray:
-    """Bilinear resize with area pre-smoothing when shrinking (scikit-image's resize)."""
-    from skimage.transform import resize
+    """Resize to float in [0, 1]: area averaging when shrinking (no aliasing), bilinear when
+    enlarging. OpenCV: ~100x faster than scikit-image's anti-aliased resize at 64x64."""
+    import cv2
 
-    if image.shape[:2] == (height, width):
-        return image.astype(np.float64) / 255.0
-    return resize(image, (height, width), order=1, anti_aliasing=True, preserve_range=True) / 255.0
+    if image.shape[:2] != (height, width):
+        shrink = height < image.shape[0] and width < image.shape[1]
+        method = cv2.INTER_AREA if shrink else cv2.INTER_LINEAR
+        image = cv2.resize(image, (width, height), interpolation=method)
+    return image.astype(np.float64) / 255.0
 
 
 def _jitter(rng: np.random.Generator, image: np.ndarray) -> np.ndarray:
