@@ -243,3 +243,34 @@ class TaskAugmentation:
         for name in ("context_y", "target_y"):
             value = getattr(episode, name) + offset
             setattr(episode, name, np.remainder(value, self.period) if self.period else value)
+
+
+@dataclass(frozen=True)
+class DomainRandomization:
+    """Domain randomisation: composite each sample's stored object layer (an RGBA input column,
+    e.g. shapenet2d's ``object_rgba``) onto a fresh real background, redrawn every ``every``
+    training steps (the thesis re-composites every N iterations). Turns (.., 4, H, W) inputs into
+    (.., 3, H, W); backgrounds depend on (seed, step // every, sample) only."""
+
+    every: int = 1
+    seed: int = 0
+    folder: str | None = None  # a user photo folder (e.g. SUN2012); default: scikit-image's photos
+
+    def __call__(self, episode: Episode, rng: np.random.Generator, step: int) -> None:
+        from assets.procedural.backgrounds import real_background
+
+        period = step // max(1, self.every)
+        for name in ("context_x", "target_x"):
+            layers = getattr(episode, name)
+            if layers.shape[-3] != 4:
+                raise UsageError("domain randomisation needs an RGBA object-layer input column")
+            flat = layers.reshape(-1, *layers.shape[-3:])
+            out = np.empty((len(flat), 3, *flat.shape[-2:]), np.float32)
+            for i, layer in enumerate(flat):
+                stream = np.random.default_rng(np.random.SeedSequence(
+                    self.seed, spawn_key=(period, 0 if name == "context_x" else 1, i)))
+                background = real_background(stream, layer.shape[-2:], self.folder)
+                bg = background.transpose(2, 0, 1).astype(np.float32) / 255.0
+                alpha = layer[3:4]
+                out[i] = layer[:3] * alpha + bg * (1.0 - alpha)
+            setattr(episode, name, out.reshape(*layers.shape[:-3], 3, *layers.shape[-2:]))

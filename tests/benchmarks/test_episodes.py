@@ -85,3 +85,23 @@ def test_decode_cache_does_not_change_pixels(toy_dataset):
     assert uncached._cached_bytes == 0 and cached._cached_bytes > 0
     direct = ds.get("train", 5, ["image"])["image"].transpose(2, 0, 1) / 255.0
     assert np.allclose(first[0, 1], direct)
+
+
+def test_domain_randomisation_composites_object_layers_on_fresh_backgrounds():
+    from benchmarks.episodes import DomainRandomization
+
+    layer = np.zeros((1, 2, 4, 8, 8), np.float32)
+    layer[..., :3, 2:6, 2:6] = 0.5  # an opaque grey square (straight alpha) on a transparent layer
+    layer[..., 3, 2:6, 2:6] = 1.0
+
+    def run(step):
+        ep = Episode(layer.copy(), np.zeros((1, 2, 1), np.float32), layer[:, :1].copy(), np.zeros((1, 1, 1)))
+        DomainRandomization(every=10)(ep, np.random.default_rng(0), step)
+        return ep
+
+    a, b, c = run(0), run(9), run(10)
+    assert a.context_x.shape == (1, 2, 3, 8, 8) and a.target_x.shape == (1, 1, 3, 8, 8)
+    assert np.allclose(a.context_x[..., 2:6, 2:6], 0.5)  # the object is kept
+    assert np.array_equal(a.context_x, b.context_x)  # same background within a period
+    assert not np.array_equal(a.context_x[..., 0, 0], c.context_x[..., 0, 0])  # redrawn after it
+    assert not np.array_equal(a.context_x[0, 0, :, 0, 0], a.context_x[0, 1, :, 0, 0])  # per sample
