@@ -12,7 +12,7 @@ from typing import Any, ClassVar
 
 import torch
 
-LABEL_KINDS = ("vector", "angle", "binary")
+LABEL_KINDS = ("vector", "angle", "quaternion", "binary")
 
 
 @dataclass
@@ -32,7 +32,7 @@ class Batch:
 class TaskSpec:
     input_shape: tuple[int, ...]  # (C, H, W)
     label_dim: int
-    label_kind: str = "vector"  # vector | angle (radians, periodic) | binary (0/1 outcomes)
+    label_kind: str = "vector"  # vector | angle (radians, periodic) | quaternion (w,x,y,z; q ~ -q) | binary
     label_period: float | None = None  # for angles, e.g. 2*pi
 
 

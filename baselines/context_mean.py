@@ -1,7 +1,8 @@
 """``context-mean``: predict, for every target, the mean label of the task's context set.
 
 The lower bound every table shows: it uses the context labels but never looks at an image. Angles
-use the circular mean; binary outcomes (grasp success) use the majority label.
+use the circular mean, quaternions a sign-aligned normalised mean; binary outcomes (grasp success)
+use the majority label.
 """
 
 from __future__ import annotations
@@ -19,6 +20,10 @@ def context_mean(context_y: torch.Tensor, kind: str, period: float | None = None
         scale = 2 * torch.pi / (period or 2 * torch.pi)
         mean = torch.atan2(torch.sin(context_y * scale).mean(1), torch.cos(context_y * scale).mean(1))
         return torch.remainder(mean, 2 * torch.pi) / scale
+    if kind == "quaternion":  # q and -q are one rotation: align signs to the first, average, normalise
+        signs = torch.sign((context_y * context_y[:, :1]).sum(-1, keepdim=True))
+        mean = (context_y * torch.where(signs == 0, 1.0, signs)).mean(1)
+        return mean / mean.norm(dim=-1, keepdim=True).clamp_min(1e-12)
     if kind == "binary":
         return (context_y.float().mean(1) >= 0.5).to(context_y.dtype)
     return context_y.mean(1)

@@ -21,7 +21,7 @@ class BenchmarkDataset:
     recipe: str  # a name in generators.datasets.RECIPES, or "module:Class"
     inputs: tuple[str, ...]  # image columns fed to the model
     label: str  # the label column
-    label_kind: str  # vector | angle | binary (see baselines.api.TaskSpec)
+    label_kind: str  # vector | angle | quaternion | binary (see baselines.api.TaskSpec)
     metrics: tuple[str, ...]  # names in benchmarks.metrics.METRICS
     headline: str
     fingerprints: dict[str, str] = field(default_factory=dict)  # preset -> pinned fingerprint
@@ -61,7 +61,7 @@ DATASETS.register("shapenet1d", BenchmarkDataset(
     metrics=("angular_err_deg", "cos_sin_loss"), headline="angular_err_deg",
     fingerprints={"tiny": "e6115525b86736a2601a2b8a0b8a420e477fdfea0e054177d2d4d0d4a10e67c2"}))
 DATASETS.register("shapenet2d", BenchmarkDataset(
-    "shapenet2d", "shapenet2d", inputs=("image",), label="quaternion", label_kind="vector",
+    "shapenet2d", "shapenet2d", inputs=("image",), label="quaternion", label_kind="quaternion",
     metrics=("quat_loss",), headline="quat_loss",
     fingerprints={"tiny": "2eea22a3e26e5f1d84d6f45f94484ebdc3c04ef21661ec051aa5bb68c4ab7939"}))
 DATASETS.register("pascal1d", BenchmarkDataset(

@@ -42,3 +42,10 @@ def test_no_hyperparameters_and_empty_state():
         assert "lr" in str(exc)
     else:
         raise AssertionError("an unknown hyperparameter was accepted")
+
+
+def test_quaternions_are_sign_aligned_before_averaging():
+    q = torch.tensor([[[1.0, 0.0, 0.0, 0.0], [-1.0, 0.0, 0.0, 0.0], [0.0, 1.0, 0.0, 0.0]]])
+    got = context_mean(q, "quaternion")[0]
+    expected = torch.tensor([2.0, 1.0, 0.0, 0.0]) / 5**0.5
+    assert torch.allclose(got, expected, atol=1e-6) and abs(float(got.norm()) - 1) < 1e-6

@@ -1,0 +1,38 @@
+"""Image encoders shared by the baselines.
+
+`ConvEncoder` is the small CNN of the thesis' chapter 3 in spirit (a stack of conv, batch-norm
+free, ReLU, stride-2 blocks, then a linear layer): small enough to train on a CPU at 64-128 px.
+Keep it functional-friendly (no batch-norm running statistics), so MAML can call it through
+``torch.func.functional_call``.
+"""
+
+from __future__ import annotations
+
+import torch
+from torch import nn
+
+
+class ConvEncoder(nn.Module):
+    """(N, C, H, W) images in [0, 1] -> (N, dim) features."""
+
+    def __init__(self, in_channels: int, dim: int = 128, width: int = 32, blocks: int = 4) -> None:
+        super().__init__()
+        layers: list[nn.Module] = []
+        channels = in_channels
+        for i in range(blocks):
+            out = width * min(2**i, 4)
+            layers += [nn.Conv2d(channels, out, 3, stride=2, padding=1), nn.ReLU(inplace=True)]
+            channels = out
+        self.features = nn.Sequential(*layers)
+        self.pool = nn.AdaptiveAvgPool2d(2)
+        self.head = nn.Linear(channels * 4, dim)
+        self.dim = dim
+
+    def forward(self, images: torch.Tensor) -> torch.Tensor:
+        return self.head(self.pool(self.features(images)).flatten(1))
+
+
+def encode_sets(encoder: nn.Module, images: torch.Tensor) -> torch.Tensor:
+    """(B, K, C, H, W) -> (B, K, dim): encode every image of every set in one batch."""
+    b, k = images.shape[:2]
+    return encoder(images.flatten(0, 1)).view(b, k, -1)
