@@ -7,16 +7,11 @@ from __future__ import annotations
 
 import argparse
 import datetime
-import os
 import sys
 
 from benchmarks.environment import machine
+from generators.cli_support import UsageParser, importable_working_dir
 from generators.errors import UsageError
-
-
-class _Parser(argparse.ArgumentParser):
-    def error(self, message: str) -> None:  # type: ignore[override]
-        raise UsageError(f"{message} (see: {self.prog} --help)")
 
 
 def cmd_perf(args: argparse.Namespace) -> int:
@@ -151,8 +146,8 @@ def cmd_report(args: argparse.Namespace) -> int:
 
 
 def build_parser() -> argparse.ArgumentParser:
-    parser = _Parser(prog="mvbench", description="Run baselines, report leaderboards, measure speed.")
-    sub = parser.add_subparsers(dest="command", required=True, parser_class=_Parser)
+    parser = UsageParser(prog="mvbench", description="Run baselines, report leaderboards, measure speed.")
+    sub = parser.add_subparsers(dest="command", required=True, parser_class=UsageParser)
     p = sub.add_parser("list", help="the method x dataset matrix")
     p.set_defaults(func=cmd_list)
 
@@ -185,8 +180,7 @@ def build_parser() -> argparse.ArgumentParser:
 
 def main(argv: list[str] | None = None) -> int:
     argv = sys.argv[1:] if argv is None else list(argv)
-    if os.getcwd() not in sys.path:
-        sys.path.append(os.getcwd())  # methods and recipes given as module:Class may live here
+    importable_working_dir()
     try:
         args = build_parser().parse_args(argv)
         return args.func(args)

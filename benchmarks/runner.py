@@ -64,9 +64,9 @@ class RunConfig:
 
 def dataset_location(bench: BenchmarkDataset, preset: str) -> tuple[str, Any, Any]:
     """(folder, recipe, config) of a benchmark dataset at a preset, under $MVSUITE_HOME."""
-    from generators.cli import _recipe_class, default_dataset_dir
+    from generators.cli_support import default_dataset_dir, recipe_class
 
-    recipe = _recipe_class(bench.recipe)()
+    recipe = recipe_class(bench.recipe)()
     config = recipe.Config.preset(preset, **bench.config)
     return default_dataset_dir(recipe.dirname(config, preset)), recipe, config
 

@@ -6,35 +6,17 @@
 from __future__ import annotations
 
 import argparse
-import os
 import sys
 from pathlib import Path
 
+from generators.cli_support import (
+    HOME_ENV,
+    UsageParser,
+    default_dataset_dir,
+    importable_working_dir,
+    recipe_class,
+)
 from generators.errors import UsageError
-
-HOME_ENV = "MVSUITE_HOME"
-
-
-def mvsuite_home() -> Path:
-    return Path(os.environ.get(HOME_ENV) or Path.home() / ".cache" / "mvsuite")
-
-
-def default_dataset_dir(dirname: str) -> str:
-    return str(mvsuite_home() / "datasets" / dirname)
-
-
-class _Parser(argparse.ArgumentParser):
-    """argparse, but a usage error is one line on stderr and exit status 2."""
-
-    def error(self, message: str) -> None:  # type: ignore[override]
-        raise UsageError(f"{message} (see: {self.prog} --help)")
-
-
-def _recipe_class(name: str):
-    from generators.datasets import RECIPES
-    from generators.registry import resolve
-
-    return resolve(name) if ":" in name else RECIPES.get(name)
 
 
 def cmd_list(args: argparse.Namespace) -> int:
@@ -142,9 +124,9 @@ def build_parser(argv: list[str]) -> argparse.ArgumentParser:
     from generators.executor import EXECUTORS
     from generators.recipe import PRESETS
 
-    parser = _Parser(prog="mvgen",
+    parser = UsageParser(prog="mvgen",
                      description="Generate synthetic datasets for meta-learning in robotic vision.")
-    sub = parser.add_subparsers(dest="command", required=True, parser_class=_Parser)
+    sub = parser.add_subparsers(dest="command", required=True, parser_class=UsageParser)
 
     p = sub.add_parser("list", help="recipes with one-line descriptions and presets")
     p.set_defaults(func=cmd_list)
@@ -164,7 +146,7 @@ def build_parser(argv: list[str]) -> argparse.ArgumentParser:
     if len(argv) >= 2 and argv[0] == "make" and not argv[1].startswith("-"):
         from generators.config_flags import add_config_arguments
 
-        cls = _recipe_class(argv[1])
+        cls = recipe_class(argv[1])
         add_config_arguments(p, cls.Config)
         p.set_defaults(recipe_cls=cls)
 
@@ -185,7 +167,7 @@ def build_parser(argv: list[str]) -> argparse.ArgumentParser:
     p.set_defaults(func=cmd_preview)
 
     assets = sub.add_parser("assets", help="the procedural object library")
-    asub = assets.add_subparsers(dest="assets_command", required=True, parser_class=_Parser)
+    asub = assets.add_subparsers(dest="assets_command", required=True, parser_class=UsageParser)
     p = asub.add_parser("list", help="categories with their real-world size ranges")
     p.set_defaults(func=cmd_assets_list)
     p = asub.add_parser("preview", help="a contact sheet of instances of one category")
@@ -200,8 +182,7 @@ def build_parser(argv: list[str]) -> argparse.ArgumentParser:
 
 def main(argv: list[str] | None = None) -> int:
     argv = sys.argv[1:] if argv is None else list(argv)
-    if os.getcwd() not in sys.path:
-        sys.path.append(os.getcwd())  # recipes given as module:Class may live in the working folder
+    importable_working_dir()
     try:
         args = build_parser(argv).parse_args(argv)
         return args.func(args)
