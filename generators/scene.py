@@ -87,6 +87,16 @@ class Light:
         d = np.asarray(self.target, float) - np.asarray(self.position, float)
         return d / np.linalg.norm(d)
 
+    def pose(self) -> np.ndarray:
+        """Light-to-world with the light's -z axis along `direction`, at `position`: how both
+        pyrender and Blender orient their lights."""
+        z = -self.direction
+        x = np.cross([0.0, 0.0, 1.0], z)
+        if np.linalg.norm(x) < 1e-6:
+            x = np.array([1.0, 0.0, 0.0])
+        x /= np.linalg.norm(x)
+        return rigid(np.stack([x, np.cross(z, x), z], axis=1), np.asarray(self.position, float))
+
 
 @dataclass
 class Scene:

@@ -237,19 +237,6 @@ def _pose(obj, matrix: np.ndarray) -> None:
     obj.matrix_world = Matrix(np.asarray(matrix, float).tolist())
 
 
-def _light_matrix(direction: np.ndarray, position: np.ndarray) -> np.ndarray:
-    """A pose whose -z axis points along ``direction`` (Blender lights shine along -z)."""
-    z = -np.asarray(direction, float) / np.linalg.norm(direction)
-    x = np.cross([0.0, 0.0, 1.0], z)
-    if np.linalg.norm(x) < 1e-6:
-        x = np.array([1.0, 0.0, 0.0])
-    x /= np.linalg.norm(x)
-    pose = np.eye(4)
-    pose[:3, :3] = np.stack([x, np.cross(z, x), z], axis=1)
-    pose[:3, 3] = position
-    return pose
-
-
 def _camera(bpy, scene: Scene) -> None:
     cam = scene.camera
     fx, fy, cx, cy = cam.K[0, 0], cam.K[1, 1], cam.K[0, 2], cam.K[1, 2]
@@ -288,7 +275,7 @@ def _lights(bpy, scene: Scene) -> None:
             data.spot_blend = 1.0  # fall off from the axis to the edge (pyrender: inner cone 0)
         obj = bpy.data.objects.new(f"light{i}", data)
         bpy.context.scene.collection.objects.link(obj)
-        _pose(obj, _light_matrix(light.direction, np.asarray(light.position, float)))
+        _pose(obj, light.pose())
 
 
 def _world(bpy, scene: Scene) -> None:

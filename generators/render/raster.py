@@ -120,19 +120,6 @@ def _drop(ctx: _Context, key: int) -> None:
         ctx.world.remove_node(node)
 
 
-def _light_pose(direction: np.ndarray, position: np.ndarray) -> np.ndarray:
-    """A pose whose -z axis points along ``direction`` (pyrender lights shine along -z)."""
-    z = -direction / np.linalg.norm(direction)
-    x = np.cross([0.0, 0.0, 1.0], z)
-    if np.linalg.norm(x) < 1e-6:
-        x = np.array([1.0, 0.0, 0.0])
-    x /= np.linalg.norm(x)
-    pose = np.eye(4)
-    pose[:3, :3] = np.stack([x, np.cross(z, x), z], axis=1)
-    pose[:3, 3] = position
-    return pose
-
-
 def _camera_to_world(world_to_camera: np.ndarray) -> np.ndarray:
     R, t = world_to_camera[:3, :3], world_to_camera[:3, 3]
     inverse = np.eye(4)
@@ -177,7 +164,7 @@ def _prepare(scene: Scene) -> tuple[_Context, list[list]]:
         else:
             source = pyrender.SpotLight(color=colour, intensity=light.intensity,
                                         outer_cone_angle=light.spot_angle)
-        pose = _light_pose(light.direction, np.asarray(light.position, float))
+        pose = light.pose()
         ctx.lights.append(world.add(source, pose=pose))
     return ctx, nodes
 
