@@ -107,6 +107,15 @@ def cmd_assets_preview(args: argparse.Namespace) -> int:
     return 0
 
 
+def cmd_export_assets(args: argparse.Namespace) -> int:
+    from generators.dataset import open_dataset
+    from generators.physics.export import export_assets
+
+    count = export_assets(open_dataset(args.path), args.out)
+    print(f"wrote {count} object files under {args.out}")
+    return 0
+
+
 def _write_png(path: str, data: bytes) -> None:
     target = Path(path)
     if not target.parent.is_dir():
@@ -177,6 +186,13 @@ def build_parser(argv: list[str]) -> argparse.ArgumentParser:
     p.add_argument("--size", type=int, default=128, help="tile size in pixels (default: 128)")
     p.add_argument("--out", required=True, help="PNG file to write")
     p.set_defaults(func=cmd_assets_preview)
+
+    export = sub.add_parser("export", help="write a dataset's objects out as files")
+    esub = export.add_subparsers(dest="export_command", required=True, parser_class=UsageParser)
+    p = esub.add_parser("assets", help="the URDF (letters) or MJCF (bottles) file of every object")
+    p.add_argument("path", help="a letters or bottles dataset")
+    p.add_argument("--out", required=True, help="folder to create: <split>/<category>/<file>")
+    p.set_defaults(func=cmd_export_assets)
     return parser
 
 

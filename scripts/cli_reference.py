@@ -32,7 +32,7 @@ def reference() -> str:
     blocks = []
     mvgen = mvgen_parser([])
     for argv in ([], ["list"], ["make"], ["info"], ["verify"], ["preview"], ["assets"],
-                 ["assets", "list"], ["assets", "preview"]):
+                 ["assets", "list"], ["assets", "preview"], ["export"], ["export", "assets"]):
         try:
             text = _help(mvgen, argv)
         except (KeyError, StopIteration):

@@ -115,3 +115,26 @@ def test_the_crop_is_taken_from_the_rendered_depth():
     assert depth.min() == pytest.approx(0.6 - make_letter("L", 0).size, abs=2e-3)  # the top faces
     g = Grasp(95.5, 95.5, 0.0, 0.59, 0.02)
     assert crop(depth, g).shape == (32, 32)
+
+
+def test_export_assets_writes_one_loadable_file_per_object(tmp_path):
+    import pybullet
+
+    from generators.cli import main
+
+    data = tmp_path / "letters"
+    assert main(["make", "letters", "--preset", "tiny", "--out", str(data), "--workers", "1", "--quiet"]) == 0
+    out = tmp_path / "export"
+    assert main(["export", "assets", str(data), "--out", str(out)]) == 0
+    files = sorted(out.rglob("*.urdf"))
+    from generators.dataset import open_dataset
+
+    ds = open_dataset(data)
+    objects = {(r["category"], r["object"]) for s in ds.splits for r in ds.iter_rows(s, ["category", "object"])}
+    assert len(files) == len(objects)
+    client = pybullet.connect(pybullet.DIRECT)
+    try:
+        assert pybullet.loadURDF(str(files[0]), physicsClientId=client) >= 0
+    finally:
+        pybullet.disconnect(client)
+    assert main(["export", "assets", str(data), "--out", str(out)]) == 2  # not empty: refused

@@ -1,0 +1,50 @@
+"""``mvgen export assets``: the URDF / MJCF files behind a grasp dataset, one per object."""
+
+from __future__ import annotations
+
+import os
+import shutil
+import tempfile
+from pathlib import Path
+
+from generators.dataset import Dataset
+from generators.errors import UsageError
+from generators.registry import resolve
+
+
+def export_assets(dataset: Dataset, out: str | os.PathLike[str]) -> int:
+    """Write ``out/<split>/<category>/<category>-NNNN.urdf|.xml`` for every object of the dataset,
+    all at once (a temporary folder renamed into place); returns the number of files."""
+    from generators.physics.trials import GraspRecipe
+
+    card = dataset.card
+    try:
+        recipe = resolve(card.recipe_ref)()
+    except UsageError as exc:
+        raise UsageError(f"cannot load the recipe of {card.name}: {exc}") from exc
+    if not isinstance(recipe, GraspRecipe):
+        raise UsageError(f"{card.name} is a {card.recipe} dataset; only grasp datasets (letters, bottles) "
+                         "have physics assets to export")
+    target = Path(out)
+    if target.exists() and any(target.iterdir()):
+        raise UsageError(f"{target} exists and is not empty")
+    config = recipe.Config.from_dict(card.config)
+    target.parent.mkdir(parents=True, exist_ok=True)
+    staging = Path(tempfile.mkdtemp(prefix=".tmp-export-", dir=target.parent))
+    try:
+        count = 0
+        for split, objects in recipe.splits(config).items():
+            for category, instance in objects:
+                obj = recipe.make_object(category, instance, config.asset_seed, config.homogeneous)
+                text, suffix = (obj.urdf(), ".urdf") if hasattr(obj, "urdf") else (obj.mjcf(), ".xml")
+                path = staging / split / category / f"{category}-{instance:04d}{suffix}"
+                path.parent.mkdir(parents=True, exist_ok=True)
+                path.write_text(text)
+                count += 1
+        if target.exists():
+            target.rmdir()
+        staging.rename(target)
+    except BaseException:
+        shutil.rmtree(staging, ignore_errors=True)
+        raise
+    return count
