@@ -130,7 +130,8 @@ def test_export_assets_writes_one_loadable_file_per_object(tmp_path):
     from generators.dataset import open_dataset
 
     ds = open_dataset(data)
-    objects = {(r["category"], r["object"]) for s in ds.splits for r in ds.iter_rows(s, ["category", "object"])}
+    rows = (r for s in ds.splits for r in ds.iter_rows(s, ["category", "object"]))
+    objects = {(r["category"], r["object"]) for r in rows}
     assert len(files) == len(objects)
     client = pybullet.connect(pybullet.DIRECT)
     try:
