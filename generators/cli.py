@@ -51,8 +51,10 @@ def cmd_make(args: argparse.Namespace) -> int:
 def cmd_info(args: argparse.Namespace) -> int:
     from generators.card import summary
     from generators.dataset import open_dataset
+    from generators.preview import recipe_of
 
-    print(summary(open_dataset(args.path).card))
+    dataset = open_dataset(args.path)
+    print("\n".join([summary(dataset.card), *recipe_of(dataset).info(dataset)]))
     return 0
 
 

@@ -15,11 +15,13 @@ TILE = 128
 CAPTION = 14
 
 
-def _recipe(dataset: Dataset) -> Recipe:
+def recipe_of(dataset: Dataset) -> Recipe:
+    """The dataset's recipe, or a plain `Recipe` (no captions, annotations or info) if it is not
+    importable here."""
     try:
         return resolve(dataset.card.recipe_ref)()
     except UsageError:
-        return Recipe()  # the recipe is not importable here: plain captions, no annotations
+        return Recipe()
 
 
 def _tile(pixels: np.ndarray, caption: str, recipe: Recipe, row: dict) -> np.ndarray:
@@ -52,7 +54,7 @@ def contact_sheet(
         raise UsageError(f"{column!r} is not an image column (image columns: {', '.join(images)})")
     if n < 1:
         raise UsageError(f"--n must be at least 1, got {n}")
-    recipe = _recipe(dataset)
+    recipe = recipe_of(dataset)
     splits = [split] if split else dataset.splits
     picks = []
     for s in splits:

@@ -114,6 +114,11 @@ class Recipe:
         """Draw the labels of ``row`` on a preview image (RGB uint8); default: nothing."""
         return image
 
+    def info(self, dataset) -> list[str]:
+        """Extra lines for ``mvgen info``, computed from the dataset's label columns (e.g. the
+        positive rate per category of a grasp set); default: none."""
+        return []
+
 
 def shard_rng(seed: int, index: int) -> np.random.Generator:
     """The random stream of shard ``index``: independent of workers, executors and order."""

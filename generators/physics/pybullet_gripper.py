@@ -10,6 +10,9 @@ uses the cube's own coefficient.
 
 from __future__ import annotations
 
+import contextlib
+import os
+import sys
 import tempfile
 from pathlib import Path
 
@@ -53,7 +56,8 @@ class LetterSim:
         self.letter = letter
         self.camera = camera or OverheadCamera()
         self.finger_force = finger_force
-        self.p = p = BulletClient(pybullet.DIRECT)
+        with _quiet_stdout():  # pybullet's C code prints "argv[0]=" on every connect
+            self.p = p = BulletClient(pybullet.DIRECT)
         p.setGravity(0, 0, -9.81)
         p.setTimeStep(DT)
         p.setPhysicsEngineParameter(numSolverIterations=SOLVER_ITERATIONS)
@@ -172,3 +176,18 @@ class LetterSim:
 
     def close(self) -> None:
         self.p.disconnect()
+
+
+@contextlib.contextmanager
+def _quiet_stdout():
+    """Silence file descriptor 1 (C-level prints) for the duration."""
+    sys.stdout.flush()
+    fd = 1  # the process's stdout, whatever Python-level wrapper sys.stdout is
+    saved, devnull = os.dup(fd), os.open(os.devnull, os.O_WRONLY)
+    try:
+        os.dup2(devnull, fd)
+        yield
+    finally:
+        os.dup2(saved, fd)
+        os.close(saved)
+        os.close(devnull)

@@ -68,6 +68,14 @@ class GraspRecipe(Recipe):
     def simulator(self, obj, pose: tuple[float, float, float], finger_force: float):
         raise NotImplementedError
 
+    def info(self, dataset) -> list[str]:
+        lines = ["", "grasp positive rate per category (all trials; per object: mean ± std, range)"]
+        for cat, r in positive_rates(dataset).items():
+            lines.append(f"  {cat:<10} {100 * r['positive_rate']:5.1f} %   objects {r['objects']:>4}: "
+                         f"{100 * r['object_rate_mean']:5.1f} ± {100 * r['object_rate_std']:4.1f} %, "
+                         f"{100 * r['object_rate_min']:.0f}-{100 * r['object_rate_max']:.0f} %")
+        return lines
+
     def features(self, config: GraspConfig):
         return {
             "image": Image(1),  # the crop as height above the table, 0-8 cm in 0-255 (previews)
@@ -156,8 +164,7 @@ class GraspRecipe(Recipe):
 
 def positive_rates(dataset) -> dict[str, dict[str, float]]:
     """Per category: the positive rate over all trials, and the mean, spread and range of the
-    per-object positive rates (the thesis' Fig. 7.6). What `mvgen info` should show: the card
-    counts rows per category only."""
+    per-object positive rates (the thesis' Fig. 7.6); `mvgen info` shows them."""
     per_object: dict[tuple[str, int], list[bool]] = {}
     for split in dataset.splits:
         table = dataset.read_table(split, ["category", "object", "success"])
