@@ -67,6 +67,23 @@ def _seeds(text: str) -> list[int]:
     return seeds
 
 
+def _hparams(pairs: list[str] | None) -> dict:
+    """``--hparam KEY=VALUE`` (repeatable): VALUE is read as JSON (numbers, true, lists) or else
+    kept as a string, e.g. ``--hparam aggregator=ca --hparam fcl_weight=0.5``."""
+    import json
+
+    out = {}
+    for pair in pairs or []:
+        key, sep, value = pair.partition("=")
+        if not sep or not key:
+            raise UsageError(f"--hparam needs KEY=VALUE, got {pair!r}")
+        try:
+            out[key] = json.loads(value)
+        except json.JSONDecodeError:
+            out[key] = value
+    return out
+
+
 def cmd_run(args: argparse.Namespace) -> int:
     from benchmarks.progress import TrainProgress
     from benchmarks.registry import DATASETS, METHODS, methods_for
@@ -161,6 +178,8 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--device", default="auto", help="auto, cpu or cuda[:N] (default: auto)")
     p.add_argument("--workers", type=int, default=0, help="DataLoader workers (default: 0)")
     p.add_argument("--out", default="runs", help="folder for records and checkpoints (default: runs)")
+    p.add_argument("--hparam", action="append", metavar="KEY=VALUE",
+                   help="override a method hyperparameter (repeatable), e.g. aggregator=ca")
     p.add_argument("--resume", action="store_true", help="continue from the last checkpoint")
     p.add_argument("--quiet", action="store_true")
     p.set_defaults(func=cmd_run)

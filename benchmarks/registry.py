@@ -71,6 +71,15 @@ DATASETS.register("pascal1d", BenchmarkDataset(
 # MCMS, Letters, Bottles and the object-discovery sets register here as their recipes land.
 METHODS.register("context-mean", MethodEntry(
     "context-mean", "baselines.context_mean:ContextMean", datasets=("*",), steps=1))
+IMAGE_REGRESSION = ("distractor", "shapenet1d", "shapenet2d", "pascal1d")
+METHODS.register("cnp", MethodEntry(
+    "cnp", "baselines.cnp:CNP", datasets=IMAGE_REGRESSION,
+    defaults={"distractor": {"label_scale": "image"},  # pixels -> [0, 1]
+              "pascal1d": {"label_scale": 10.0},  # azimuth_norm in [0, 10)
+              "shapenet1d": {"temperature": 0.07},  # the thesis' best FCL temperatures
+              "shapenet2d": {"temperature": 0.007}},
+    smoke={"dim": 32, "width": 8, "label_embedding": 8, "heads": 2, "fcl_weight": 0.5},
+    steps=500))
 
 
 def methods_for(dataset: str) -> list[str]:

@@ -53,7 +53,9 @@ class RunConfig:
     hparams: dict[str, Any] = field(default_factory=dict)
 
     def run_dir(self) -> Path:
-        return Path(self.out) / self.method / f"{self.dataset}-{self.preset}"
+        """``out/<method>[,key=value...]/<dataset>-<preset>``: variants never share files."""
+        variant = "".join(f",{k}={v}" for k, v in sorted(self.hparams.items()))
+        return Path(self.out) / f"{self.method}{variant}" / f"{self.dataset}-{self.preset}"
 
     def record_path(self) -> Path:
         return self.run_dir() / f"seed-{self.seed}.json"
@@ -157,7 +159,10 @@ def run(cfg: RunConfig, resume: bool = False, log=print, progress=None) -> Path:
     spec = TaskSpec(tuple(sample.shape), indexes["train"].labels.shape[1], bench.label_kind,
                     bench.label_period)
     torch.manual_seed(cfg.seed)
-    method: Method = resolve(entry.ref)(spec, hparams, cfg.seed, device)
+    try:
+        method: Method = resolve(entry.ref)(spec, hparams, cfg.seed, device)
+    except ValueError as exc:  # an unknown or invalid hyperparameter
+        raise UsageError(f"{cfg.method}: {exc}") from exc
     higher = HIGHER_IS_BETTER[bench.headline]
 
     state: dict[str, Any] = {"step": 0, "best_score": None, "best_step": None, "train_seconds": 0.0}

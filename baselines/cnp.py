@@ -1,0 +1,142 @@
+"""``cnp``: the Conditional Neural Process of the thesis' chapter 3, with its aggregators and FCL.
+
+A shared convolutional encoder maps every image to a feature. Each context feature is joined to
+its embedded label and mapped by an MLP to a representation r_i = h(x_i, y_i); an aggregator
+(`baselines.aggregators`: mean, max, Bayesian aggregation or cross-attention) turns the context
+representations into a task representation; an MLP decoder maps (target feature, task
+representation) to the label. The loss depends on the label kind (`baselines.losses.LabelHead`).
+
+FCL (functional contrastive learning, Sec. 3.3.4): when ``fcl_weight`` > 0 the target set is
+encoded with its labels too; the max over each set's r_i gives a positive pair per task, the other
+tasks of the batch are the negatives, and NT-Xent at temperature ``temperature`` is added to the
+task loss with that weight. The decoder never sees target labels.
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+import torch
+from torch import nn
+
+from baselines.aggregators import AGGREGATORS, make_aggregator
+from baselines.api import Batch, Method, TaskSpec
+from baselines.encoders import ConvEncoder
+from baselines.losses import LabelHead, nt_xent
+
+
+def mlp(sizes: list[int]) -> nn.Sequential:
+    """Linear layers with ReLU between them (none after the last)."""
+    layers: list[nn.Module] = []
+    for i, (n_in, n_out) in enumerate(zip(sizes[:-1], sizes[1:], strict=True)):
+        layers.append(nn.Linear(n_in, n_out))
+        if i < len(sizes) - 2:
+            layers.append(nn.ReLU())
+    return nn.Sequential(*layers)
+
+
+class CNPNetwork(nn.Module):
+    """Images (B, N, C, H, W) and encoded labels -> raw outputs per target (B, T, out_dim)."""
+
+    def __init__(self, channels: int, label_in: int, label_out: int, aggregator: str, dim: int = 256,
+                 width: int = 32, label_embedding: int = 32, heads: int = 4) -> None:
+        super().__init__()
+        # channels-last convolutions are about 1.6x faster on a CPU (oneDNN's native layout)
+        self.images = ConvEncoder(channels, dim, width=width).to(memory_format=torch.channels_last)
+        self.embed = nn.Sequential(nn.Linear(label_in, label_embedding), nn.ReLU())
+        self.encoder = mlp([dim + label_embedding, dim, dim, dim])
+        self.aggregator = make_aggregator(aggregator, dim, key_dim=dim, heads=heads)
+        self.decoder = mlp([dim + self.aggregator.out_dim, dim, dim, label_out])
+
+    def represent(self, features: torch.Tensor, labels: torch.Tensor) -> torch.Tensor:
+        """r = h(x, y): (B, N, dim) image features and (B, N, label_in) labels -> (B, N, dim)."""
+        return self.encoder(torch.cat([features, self.embed(labels)], -1))
+
+    def forward(self, context_x: torch.Tensor, context_labels: torch.Tensor, target_x: torch.Tensor,
+                target_labels: torch.Tensor | None = None
+                ) -> tuple[torch.Tensor, tuple[torch.Tensor, torch.Tensor] | None]:
+        """Raw outputs and, given target labels, FCL's pair (max_i r_C,i, max_j r_T,j), each (B, dim)."""
+        k = context_x.shape[1]
+        images = torch.cat([context_x, target_x], 1)  # one conv pass over both sets
+        flat = images.flatten(0, 1).contiguous(memory_format=torch.channels_last)
+        features = self.images(flat).unflatten(0, images.shape[:2])
+        context, target = features[:, :k], features[:, k:]
+        r = self.represent(context, context_labels)
+        task = self.aggregator(r, context, target)
+        out = self.decoder(torch.cat([target, task], -1))
+        if target_labels is None:
+            return out, None
+        return out, (r.amax(1), self.represent(target, target_labels).amax(1))
+
+
+class CNP(Method):
+    name = "cnp"
+    version = "1.0.0"
+    defaults: dict[str, Any] = {
+        "aggregator": "max",  # mean | max | ba | ca
+        "lr": 1e-4,  # Adam
+        "dim": 256,  # image feature, representation and hidden width
+        "width": 32,  # channels of the first conv block
+        "label_embedding": 32,
+        "heads": 4,  # cross-attention heads (ca only)
+        "fcl_weight": 0.0,  # > 0 turns FCL on
+        "temperature": 0.07,  # NT-Xent's tau
+        "label_scale": 1.0,  # vector labels are divided by this for training; "image": the image side
+    }
+
+    def __init__(self, spec: TaskSpec, hparams: dict[str, Any] | None = None, seed: int = 0,
+                 device: str = "cpu") -> None:
+        super().__init__(spec, hparams, seed, device)
+        hp = self.hparams
+        if hp["aggregator"] not in AGGREGATORS:
+            choices = ", ".join(AGGREGATORS)
+            raise ValueError(f"unknown aggregator {hp['aggregator']!r} (choose from: {choices})")
+        if hp["fcl_weight"] < 0 or hp["temperature"] <= 0:
+            raise ValueError("fcl_weight must be >= 0 and temperature > 0")
+        scale = hp["label_scale"]
+        if isinstance(scale, str):
+            if scale != "image":
+                raise ValueError(f"label_scale must be a number or 'image', got {scale!r}")
+            scale = spec.input_shape[-1]
+        self.head = LabelHead(spec, float(scale))
+        # The initial weights are a function of the seed alone; the global RNG is left as found.
+        with torch.random.fork_rng(devices=[]):
+            torch.manual_seed(seed)
+            self.net = CNPNetwork(spec.input_shape[0], self.head.in_dim, self.head.out_dim, hp["aggregator"],
+                                  hp["dim"], hp["width"], hp["label_embedding"], hp["heads"]).to(self.device)
+        self.opt = torch.optim.Adam(self.net.parameters(), lr=hp["lr"])
+        self.steps = 0
+
+    @property
+    def fcl(self) -> bool:
+        return self.hparams["fcl_weight"] > 0
+
+    def train_step(self, batch: Batch) -> dict[str, float]:
+        self.net.train()
+        out, pair = self.net(batch.context_x, self.head.inputs(batch.context_y), batch.target_x,
+                             self.head.inputs(batch.target_y) if self.fcl else None)
+        task_loss = self.head.loss(out, batch.target_y)
+        losses = {"task_loss": task_loss}
+        loss = task_loss
+        if pair is not None:
+            losses["fcl_loss"] = nt_xent(*pair, self.hparams["temperature"])
+            loss = loss + self.hparams["fcl_weight"] * losses["fcl_loss"]
+        self.opt.zero_grad(set_to_none=True)
+        loss.backward()
+        self.opt.step()
+        self.steps += 1
+        return {"loss": float(loss.detach()), **{k: float(v.detach()) for k, v in losses.items()}}
+
+    @torch.no_grad()
+    def predict(self, batch: Batch) -> torch.Tensor:
+        self.net.eval()
+        out, _ = self.net(batch.context_x, self.head.inputs(batch.context_y), batch.target_x)
+        return self.head.labels(out)
+
+    def state_dict(self) -> dict[str, Any]:
+        return {"net": self.net.state_dict(), "opt": self.opt.state_dict(), "steps": self.steps}
+
+    def load_state_dict(self, state: dict[str, Any]) -> None:
+        self.net.load_state_dict(state["net"])
+        self.opt.load_state_dict(state["opt"])
+        self.steps = int(state["steps"])
