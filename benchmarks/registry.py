@@ -80,6 +80,14 @@ METHODS.register("cnp", MethodEntry(
               "shapenet2d": {"temperature": 0.007}},
     smoke={"dim": 32, "width": 8, "label_embedding": 8, "heads": 2, "fcl_weight": 0.5},
     steps=500))
+# MAML adapts only its head by default here: full second-order MAML at 128x128 costs ~38 s per
+# 10-task step on 2 CPU cores (see benchmarks/PERF.md); `--hparam adapt=all` is the thesis' MAML.
+METHODS.register("maml", MethodEntry(
+    "maml", "baselines.maml:MAML", datasets=IMAGE_REGRESSION,
+    defaults={"distractor": {"adapt": "head", "pixel_labels": True}, "shapenet1d": {"adapt": "head"},
+              "shapenet2d": {"adapt": "head"}, "pascal1d": {"adapt": "head"}},
+    smoke={"inner_steps": 1, "width": 8, "feature_dim": 16, "hidden": 16},
+    steps=500))
 
 
 def methods_for(dataset: str) -> list[str]:
