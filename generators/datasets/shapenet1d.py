@@ -43,7 +43,9 @@ ELEVATION = np.radians(30.0)
 
 
 @dataclass(frozen=True)
-class ShapeNet1DConfig(RecipeConfig):
+class PoseSplitsConfig(RecipeConfig):
+    """What ShapeNet1D and ShapeNet2D share: the categories, the object splits and the sources."""
+
     train_categories: tuple[str, ...] = SHAPENET_TRAIN
     test_categories: tuple[str, ...] = SHAPENET_TEST
     objects_per_category: int = field(default=7, metadata={
@@ -53,13 +55,17 @@ class ShapeNet1DConfig(RecipeConfig):
     test_cc_objects: int = field(default=2, metadata={"help": "objects per unseen category (paper: 20)"})
     training_size: Literal["S", "M", "L"] = field(default="L", metadata={
         "help": "training objects kept per category: S/M/L = 1/5, 3/5, all (paper: 10/30/50)"})
-    views: int = field(default=50, metadata={"help": "images per object"})
-    size: int = field(default=128, metadata={"help": "image side in pixels (grey)"})
     renderer: Literal["raster", "cycles"] = field(default="raster", metadata={"help": "render backend"})
     assets: str | None = field(default=None, metadata={
         "help": "a folder of meshes (ShapeNetCore v2 or category/*.obj) instead of the procedural library"})
     asset_seed: int = field(default=0, metadata={"help": "seed of the procedural object library"})
     objects_per_shard: int = field(default=20, metadata={"help": "objects per shard"})
+
+
+@dataclass(frozen=True)
+class ShapeNet1DConfig(PoseSplitsConfig):
+    views: int = field(default=50, metadata={"help": "images per object"})
+    size: int = field(default=128, metadata={"help": "image side in pixels (grey)"})
 
     PRESETS = {
         "tiny": {"train_categories": ("car", "chair"), "test_categories": ("bus",),

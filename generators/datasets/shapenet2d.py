@@ -24,14 +24,12 @@ from __future__ import annotations
 from collections.abc import Iterator
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Literal
 
 import numpy as np
 
 from generators.datasets import turntable
 from generators.datasets.shapenet1d import (
-    SHAPENET_TEST,
-    SHAPENET_TRAIN,
+    PoseSplitsConfig,
     check_pose_config,
     draw_angle,
     pose_dirname,
@@ -39,20 +37,11 @@ from generators.datasets.shapenet1d import (
 )
 from generators.errors import UsageError
 from generators.features import Array, Image, Value
-from generators.recipe import Recipe, RecipeConfig, Sample, ShardSpec
+from generators.recipe import Recipe, Sample, ShardSpec
 
 
 @dataclass(frozen=True)
-class ShapeNet2DConfig(RecipeConfig):
-    train_categories: tuple[str, ...] = SHAPENET_TRAIN
-    test_categories: tuple[str, ...] = SHAPENET_TEST
-    objects_per_category: int = field(default=7, metadata={
-        "help": "objects per training category, training plus held out (paper: 60 = 50 + 10)"})
-    held_out_objects: int = field(default=2, metadata={
-        "help": "held-out objects per training category, half val_ic, half test_ic (paper: 10)"})
-    test_cc_objects: int = field(default=2, metadata={"help": "objects per unseen category (paper: 20)"})
-    training_size: Literal["S", "M", "L"] = field(default="L", metadata={
-        "help": "training objects kept per category: S/M/L = 1/5, 3/5, all"})
+class ShapeNet2DConfig(PoseSplitsConfig):
     views: int = field(default=30, metadata={"help": "images per object"})
     size: int = field(default=64, metadata={"help": "image side in pixels (RGB)"})
     azimuth_range_deg: tuple[float, ...] = field(default=(0.0, 180.0), metadata={
@@ -61,11 +50,6 @@ class ShapeNet2DConfig(RecipeConfig):
         "help": "elevation range relative to the canonical pose, degrees"})
     backgrounds: str | None = field(default=None, metadata={
         "help": "a folder of background photographs (e.g. SUN2012) instead of the library's"})
-    renderer: Literal["raster", "cycles"] = field(default="raster", metadata={"help": "render backend"})
-    assets: str | None = field(default=None, metadata={
-        "help": "a folder of meshes (ShapeNetCore v2 or category/*.obj) instead of the procedural library"})
-    asset_seed: int = field(default=0, metadata={"help": "seed of the procedural object library"})
-    objects_per_shard: int = field(default=20, metadata={"help": "objects per shard"})
 
     PRESETS = {
         "tiny": {"train_categories": ("car", "chair"), "test_categories": ("bus",),
