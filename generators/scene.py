@@ -10,11 +10,12 @@ dataset stores.
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from typing import Literal
+from typing import TYPE_CHECKING, Literal
 
 import numpy as np
 
-from assets.procedural.asset import Asset
+if TYPE_CHECKING:  # trimesh behind it costs a second to import; listing recipes must stay instant
+    from assets.procedural.asset import Asset
 
 
 def rigid(R: np.ndarray | None = None, t: np.ndarray | None = None) -> np.ndarray:

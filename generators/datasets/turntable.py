@@ -19,14 +19,17 @@ from collections.abc import Callable, Iterator, Sequence
 from dataclasses import dataclass
 from functools import lru_cache
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import numpy as np
 
 from assets.procedural import CATEGORIES
-from assets.procedural.asset import Asset
 from generators.errors import UsageError
 from generators.render import RENDERERS, render
 from generators.scene import Camera, Frame, Light, Scene, SceneObject, intrinsics, look_at, rigid
+
+if TYPE_CHECKING:  # trimesh behind it is slow to import; `mvgen list` must stay instant
+    from assets.procedural.asset import Asset
 
 FOV_DEG = 35.0  # vertical (= horizontal) field of view of the square images
 RADIUS = 0.5  # bounding-sphere radius of a unit-diagonal object about its bbox centre

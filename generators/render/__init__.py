@@ -3,8 +3,12 @@
 
 from __future__ import annotations
 
+from typing import TYPE_CHECKING
+
 from generators.errors import UsageError
-from generators.scene import Frame, Scene
+
+if TYPE_CHECKING:
+    from generators.scene import Frame, Scene
 
 RENDERERS = ("raster", "cycles")
 

@@ -13,7 +13,7 @@ def test_list_shows_registered_recipes_and_imports_no_torch_or_bpy(capsys):
     out = capsys.readouterr().out
     assert "toy" in out and "tiny, small, paper" in out
     probe = ("import sys; from generators.cli import main; main(['list']); "
-             "bad = [m for m in ('torch', 'bpy', 'pyrender', 'ray') if m in sys.modules]; "
+             "bad = [m for m in ('torch', 'bpy', 'pyrender', 'ray', 'trimesh') if m in sys.modules]; "
              "assert not bad, bad")
     subprocess.run([sys.executable, "-c", probe], cwd=ROOT, check=True, capture_output=True)
 
