@@ -8,6 +8,7 @@ import types
 import typing
 from typing import Any, Literal
 
+from generators.errors import UsageError
 from generators.recipe import RecipeConfig
 
 
@@ -54,3 +55,12 @@ def overrides_from_args(args: argparse.Namespace, config_cls: type[RecipeConfig]
         if value is not None:
             out[field.name] = tuple(value) if isinstance(value, list) else value
     return out
+
+
+def require_at_least(config: RecipeConfig, *names: str, minimum: int = 1) -> None:
+    """A one-line `UsageError` naming the flag when a config field is below ``minimum``."""
+    for name in names:
+        value = getattr(config, name)
+        if value < minimum:
+            bound = "non-negative" if minimum == 0 else f"at least {minimum}"
+            raise UsageError(f"{flag(name)} must be {bound}, got {value}")

@@ -40,6 +40,7 @@ from typing import Literal
 
 import numpy as np
 
+from generators.config_flags import require_at_least
 from generators.datasets import masks
 from generators.errors import UsageError
 from generators.features import Array, Value
@@ -88,20 +89,15 @@ class ChairsConfig(RecipeConfig):
             raise UsageError(f"unknown --renderer {self.renderer!r} (choose from: {', '.join(RENDERERS)})")
         if self.train_scenes < 0 or self.eval_scenes < 0 or self.train_scenes + self.eval_scenes == 0:
             raise UsageError("--train-scenes and --eval-scenes must be >= 0, and not both 0")
-        if self.views < 1:
-            raise UsageError(f"--views must be at least 1, got {self.views}")
+        require_at_least(self, "views")
         if self.chair_shapes < CHAIRS:
             raise UsageError(f"--chair-shapes must be at least {CHAIRS} (the chairs of a scene differ)")
-        if self.floor_textures < 1:
-            raise UsageError(f"--floor-textures must be at least 1, got {self.floor_textures}")
+        require_at_least(self, "floor_textures")
         if not 1 <= self.min_visible_pixels <= 500:
             raise UsageError(f"--min-visible-pixels must be in [1, 500], got {self.min_visible_pixels}")
-        if self.samples < 1:
-            raise UsageError(f"--samples must be at least 1, got {self.samples}")
-        if self.asset_seed < 0:
-            raise UsageError(f"--asset-seed must be non-negative, got {self.asset_seed}")
-        if self.scenes_per_shard < 1:
-            raise UsageError(f"--scenes-per-shard must be at least 1, got {self.scenes_per_shard}")
+        require_at_least(self, "samples")
+        require_at_least(self, "asset_seed", minimum=0)
+        require_at_least(self, "scenes_per_shard")
 
 
 @lru_cache(maxsize=64)

@@ -50,6 +50,7 @@ from typing import Any, Literal, Self
 
 import numpy as np
 
+from generators.config_flags import require_at_least
 from generators.datasets import masks
 from generators.errors import UsageError
 from generators.features import Array
@@ -118,10 +119,7 @@ class ClevrConfig(RecipeConfig):
         if not 1 <= self.min_visible_pixels <= SIZE * SIZE // (2 * self.max_objects):
             raise UsageError(f"--min-visible-pixels must be in [1, {SIZE * SIZE // (2 * self.max_objects)}], "
                              f"got {self.min_visible_pixels}")
-        if self.samples < 1:
-            raise UsageError(f"--samples must be at least 1, got {self.samples}")
-        if self.images_per_shard < 1:
-            raise UsageError(f"--images-per-shard must be at least 1, got {self.images_per_shard}")
+        require_at_least(self, "samples", "images_per_shard")
 
 
 @dataclass

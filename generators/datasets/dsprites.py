@@ -35,6 +35,7 @@ from dataclasses import dataclass, field
 import cv2
 import numpy as np
 
+from generators.config_flags import require_at_least
 from generators.datasets import masks
 from generators.errors import UsageError
 from generators.features import Array
@@ -93,8 +94,7 @@ class DSpritesConfig(RecipeConfig):
             raise UsageError("--train-images and --eval-images must be >= 0, and not both 0")
         if not 1 <= self.min_visible_pixels <= 40:  # a small ellipse has about 50 pixels
             raise UsageError(f"--min-visible-pixels must be in [1, 40], got {self.min_visible_pixels}")
-        if self.images_per_shard < 1:
-            raise UsageError(f"--images-per-shard must be at least 1, got {self.images_per_shard}")
+        require_at_least(self, "images_per_shard")
 
 
 @dataclass

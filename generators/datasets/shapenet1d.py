@@ -26,6 +26,7 @@ from typing import Literal
 import cv2
 import numpy as np
 
+from generators.config_flags import require_at_least
 from generators.datasets import turntable
 from generators.errors import UsageError
 from generators.features import Array, Image, Value
@@ -89,8 +90,7 @@ def check_pose_config(config) -> None:
     if not 0 <= config.held_out_objects < config.objects_per_category:
         raise UsageError(f"--held-out-objects must be in [0, --objects-per-category), "
                          f"got {config.held_out_objects}")
-    if config.test_cc_objects < 0:
-        raise UsageError(f"--test-cc-objects must be non-negative, got {config.test_cc_objects}")
+    require_at_least(config, "test_cc_objects", minimum=0)
 
 
 def pose_splits(config) -> dict[str, list[tuple[str, int]]]:

@@ -24,6 +24,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from assets.procedural import CATEGORIES
+from generators.config_flags import require_at_least
 from generators.errors import UsageError
 from generators.render import RENDERERS, render
 from generators.scene import Camera, Frame, Light, Scene, SceneObject, intrinsics, look_at, rigid
@@ -50,12 +51,8 @@ def check_common(config, *, min_size: int = 16) -> None:
         raise UsageError(f"unknown --renderer {config.renderer!r} (choose from: {', '.join(RENDERERS)})")
     if config.size < min_size:
         raise UsageError(f"--size must be at least {min_size} pixels, got {config.size}")
-    if config.views < 1:
-        raise UsageError(f"--views must be at least 1, got {config.views}")
-    if config.objects_per_shard < 1:
-        raise UsageError(f"--objects-per-shard must be at least 1, got {config.objects_per_shard}")
-    if config.asset_seed < 0:
-        raise UsageError(f"--asset-seed must be non-negative, got {config.asset_seed}")
+    require_at_least(config, "views", "objects_per_shard")
+    require_at_least(config, "asset_seed", minimum=0)
 
 
 def check_categories(train: tuple[str, ...], test: tuple[str, ...], assets: str | None) -> None:
