@@ -69,6 +69,10 @@ class DatasetCard:
             entry["bytes"] += s.bytes
             for cat, n in s.categories.items():
                 entry["categories"][cat] = entry["categories"].get(cat, 0) + n
+            if s.totals:
+                sums = entry.setdefault("totals", {})
+                for name, n in s.totals.items():
+                    sums[name] = sums.get(name, 0) + n
         for entry in out.values():
             entry["categories"] = dict(sorted(entry["categories"].items()))
         return out
@@ -133,6 +137,8 @@ def summary(card: DatasetCard) -> str:
     for name, s in splits.items():
         cats = ", ".join(f"{c} {n}" for c, n in s["categories"].items()) or "-"
         lines.append(f"{name:<9} {s['rows']:>7} {s['shards']:>6} {human_bytes(s['bytes']):>9}  {cats}")
+        if s.get("totals"):
+            lines.append(" " * 10 + "totals: " + ", ".join(f"{k} {v}" for k, v in s["totals"].items()))
     lines += ["", "columns: " + ", ".join(f"{n} ({f['kind']})" for n, f in card.features.items()),
               "config: " + ", ".join(f"{k}={v}" for k, v in card.config.items())]
     return "\n".join(lines)

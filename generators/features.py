@@ -111,9 +111,9 @@ class Value:
 
 @dataclass(frozen=True)
 class Array:
-    """A fixed-shape numeric array (a pose R as shape (3, 3), keypoints (9, 2), ...).
+    """A fixed-shape array (a pose R as shape (3, 3), keypoints (9, 2), per-object names (5,), ...).
 
-    Stored flat as a fixed-size list (row-major) and reshaped when read.
+    Numeric or ``string``; stored flat as a fixed-size list (row-major) and reshaped when read.
     """
 
     dtype: str
@@ -121,7 +121,7 @@ class Array:
     media = False
 
     def __post_init__(self) -> None:
-        if self.dtype not in ("int32", "int64", "float32", "float64"):
+        if self.dtype not in ("int32", "int64", "float32", "float64", "string"):
             raise ValueError(f"unknown array dtype {self.dtype!r}")
 
     @property
@@ -137,14 +137,19 @@ class Array:
     def croissant(self) -> dict[str, Any]:
         return {"dataType": _SCALARS[self.dtype][1], "repeated": True}
 
-    def encode(self, value: Any) -> np.ndarray:
+    def encode(self, value: Any) -> np.ndarray | list[str]:
+        if self.dtype == "string":
+            flat = [str(v) for v in np.asarray(value, dtype=object).reshape(-1)]
+            if len(flat) != self.size:
+                raise ValueError(f"array of {len(flat)} values, declared shape {self.shape}")
+            return flat
         flat = np.asarray(value, dtype=self.dtype).reshape(-1)
         if flat.size != self.size:
             raise ValueError(f"array of {flat.size} values, declared shape {self.shape}")
         return flat
 
     def decode(self, value: Any) -> np.ndarray:
-        return np.asarray(value, dtype=self.dtype).reshape(self.shape)
+        return np.asarray(value, dtype=object if self.dtype == "string" else self.dtype).reshape(self.shape)
 
 
 Feature = Image | FloatMap | Value | Array

@@ -54,7 +54,7 @@ def build_shard(task: ShardTask) -> ShardInfo:
     recipe: Recipe = resolve(task.recipe_ref)()
     samples = recipe.make_shard(task.config, task.spec, shard_rng(task.seed, task.spec.index))
     features = recipe.features(task.config)
-    return write_shard(Storage(task.location), task.spec, features, samples, task.meta)
+    return write_shard(Storage(task.location), task.spec, features, samples, task.meta, recipe.totals)
 
 
 @dataclass(frozen=True)
@@ -119,7 +119,7 @@ def _claim(storage: Storage, ident: dict[str, Any], overwrite: bool) -> None:
 
 def verify_shard(
     storage: Storage, spec: ShardSpec, features: dict[str, Feature], meta: dict[str, Any],
-    sha256: str | None = None,
+    sha256: str | None = None, totals: tuple[str, ...] = (),
 ) -> ShardInfo | None:
     """The info of a finished shard file if it is whole and belongs to this make, else None."""
     try:
@@ -129,7 +129,7 @@ def verify_shard(
             if (footer_meta(footer) != meta or footer.num_rows != spec.num_rows
                     or not schema_matches(footer, features)):
                 return None
-            table = parquet.read(columns=["category"] if "category" in features else [])
+            table = parquet.read(columns=(["category"] if "category" in features else []) + list(totals))
     except (OSError, ValueError):
         return None
     digest = file_sha256(storage, spec.filename)
@@ -139,8 +139,9 @@ def verify_shard(
     if "category" in features:
         for cat in table.column("category").to_pylist():
             categories[cat] = categories.get(cat, 0) + 1
+    sums = {n: int(sum(table.column(n).to_pylist())) for n in totals}
     return ShardInfo(spec.filename, spec.split, footer.num_rows, storage.size(spec.filename),
-                     digest, dict(sorted(categories.items())))
+                     digest, dict(sorted(categories.items())), sums)
 
 
 def _plan(recipe: Recipe, config: RecipeConfig) -> list[ShardSpec]:
@@ -185,7 +186,7 @@ def make_dataset(
     for spec in specs:
         shard_meta = {**meta, "shard": spec.index}
         if storage.exists(spec.filename):
-            info = verify_shard(storage, spec, features, shard_meta, known.get(spec.filename))
+            info = verify_shard(storage, spec, features, shard_meta, known.get(spec.filename), recipe.totals)
             if info is not None:
                 finished[spec.filename] = info
             else:

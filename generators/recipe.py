@@ -89,6 +89,7 @@ class Recipe:
     version: ClassVar[str]
     description: ClassVar[str]
     Config: ClassVar[type[RecipeConfig]]
+    totals: ClassVar[tuple[str, ...]] = ()  # integer columns summed per split in the card (e.g. retries)
 
     def features(self, config: RecipeConfig) -> dict[str, Feature]:
         raise NotImplementedError

@@ -35,10 +35,12 @@ class ShardInfo:
     bytes: int
     sha256: str
     categories: dict[str, int] = field(default_factory=dict)
+    totals: dict[str, int] = field(default_factory=dict)  # sums of the recipe's `totals` columns
 
     def to_dict(self) -> dict[str, Any]:
-        return {"file": self.file, "split": self.split, "rows": self.rows, "bytes": self.bytes,
+        data = {"file": self.file, "split": self.split, "rows": self.rows, "bytes": self.bytes,
                 "sha256": self.sha256, "categories": dict(self.categories)}
+        return {**data, "totals": dict(self.totals)} if self.totals else data
 
     @classmethod
     def from_dict(cls, data: dict[str, Any]) -> ShardInfo:
@@ -62,13 +64,16 @@ def write_shard(
     features: dict[str, Feature],
     samples: Iterable[Sample],
     meta: dict[str, Any],
+    totals: tuple[str, ...] = (),
 ) -> ShardInfo:
-    """Encode ``samples`` and write them as ``spec.filename``, atomically; checks the row count."""
+    """Encode ``samples`` and write them as ``spec.filename``, atomically; checks the row count.
+    The integer columns named in ``totals`` are summed into the shard's info (and so the card)."""
     schema = shard_schema(features, meta)
     names = list(features)
     media = [p for n in names if features[n].media for p in leaf_paths(n, features[n])]
     plain = [p for n in names if not features[n].media for p in leaf_paths(n, features[n])]
     categories: Counter[str] = Counter()
+    sums: dict[str, int] = dict.fromkeys(totals, 0)
     rows = 0
     storage.makedirs(spec.filename.rpartition("/")[0])
     with storage.atomic_output(spec.filename) as stream:
@@ -87,6 +92,8 @@ def write_shard(
                 pending += _media_bytes(value)
             if "category" in sample:
                 categories[str(sample["category"])] += 1
+            for n in totals:
+                sums[n] += int(sample[n])
             rows += 1
             if pending >= ROW_GROUP_BYTES:
                 writer.write_table(pa.Table.from_pydict(columns, schema=schema))
@@ -97,7 +104,7 @@ def write_shard(
         if rows != spec.num_rows:
             raise RuntimeError(f"{spec.filename}: recipe made {rows} samples, planned {spec.num_rows}")
     return ShardInfo(spec.filename, spec.split, rows, storage.size(spec.filename),
-                     file_sha256(storage, spec.filename), dict(sorted(categories.items())))
+                     file_sha256(storage, spec.filename), dict(sorted(categories.items())), sums)
 
 
 def file_sha256(storage: Storage, rel: str) -> str:

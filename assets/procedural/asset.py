@@ -185,10 +185,16 @@ class Asset:
 
     def normalized(self) -> Asset:
         """A copy scaled about the origin to a bounding-box diagonal of 1."""
-        factor = 1.0 / float(np.linalg.norm(self.extents))
+        return self.rescaled(1.0 / float(np.linalg.norm(self.extents)))
+
+    def rescaled(self, factor: float) -> Asset:
+        """A copy scaled about the origin by ``factor`` (materials' patterns scale with it)."""
+        if not factor > 0.0:
+            raise ValueError(f"scale factor must be positive, got {factor!r}")
         parts = tuple(
             Part(p.name, primitives.scale(p.mesh, factor), p.material.scaled(factor)) for p in self.parts
         )
+        source, base = self._source if self._source is not None else (self, 1.0)
         return Asset(
             self.category,
             self.instance,
@@ -196,5 +202,5 @@ class Asset:
             parts,
             self.symmetry,
             self.scale * factor,
-            (self, factor),
+            (source, base * factor),
         )

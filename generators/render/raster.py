@@ -163,7 +163,7 @@ def _prepare(scene: Scene) -> tuple[_Context, list[list]]:
             source = pyrender.PointLight(color=colour, intensity=light.intensity)
         else:
             source = pyrender.SpotLight(color=colour, intensity=light.intensity,
-                                        outer_cone_angle=light.spot_angle)
+                                        innerConeAngle=0.0, outerConeAngle=light.spot_angle)
         pose = light.pose()
         ctx.lights.append(world.add(source, pose=pose))
     return ctx, nodes
@@ -180,16 +180,23 @@ def _composite(rgba: np.ndarray, background) -> tuple[np.ndarray, np.ndarray]:
     return np.clip(rgb + 0.5, 0, 255).astype(np.uint8), rgba[..., 3].copy()
 
 
-def _segment(ctx: _Context, nodes: list[list], codes: list[int]) -> np.ndarray:
+def _segment_with_depth(ctx: _Context, nodes: list[list], codes: list[int]) -> tuple[np.ndarray, np.ndarray]:
+    """The instance map and the depth of the same (single-sample) pass: they agree pixel for pixel,
+    where the colour pass's multisampled depth mixes surfaces along silhouettes."""
     pyrender = _pyrender()
     seg_map = {node: (c & 255, (c >> 8) & 255, 0) for part_nodes, c in zip(nodes, codes, strict=True)
                for node in part_nodes}
-    seg, _ = ctx.renderer.render(ctx.world, flags=pyrender.RenderFlags.SEG, seg_node_map=seg_map)
-    return seg[..., 0].astype(np.uint16) | (seg[..., 1].astype(np.uint16) << 8)
+    seg, depth = ctx.renderer.render(ctx.world, flags=pyrender.RenderFlags.SEG, seg_node_map=seg_map)
+    return seg[..., 0].astype(np.uint16) | (seg[..., 1].astype(np.uint16) << 8), depth
+
+
+def _segment(ctx: _Context, nodes: list[list], codes: list[int]) -> np.ndarray:
+    return _segment_with_depth(ctx, nodes, codes)[0]
 
 
 def render(scene: Scene, instances: bool = True) -> Frame:
-    """Colour, depth and (unless ``instances=False``) the instance map of ``scene``."""
+    """Colour, depth and (unless ``instances=False``) the instance map of ``scene``. With the
+    instance map, depth comes from its pass (see `_segment_with_depth`): masks and depth agree."""
     pyrender = _pyrender()
     ctx, nodes = _prepare(scene)
     rgba, depth = ctx.renderer.render(ctx.world, flags=pyrender.RenderFlags.RGBA)
@@ -197,26 +204,28 @@ def render(scene: Scene, instances: bool = True) -> Frame:
     cam = scene.camera
     instance = np.zeros((cam.height, cam.width), np.uint16)
     if instances and scene.objects:
-        instance = _segment(ctx, nodes, [obj.instance_id for obj in scene.objects])
+        instance, depth = _segment_with_depth(ctx, nodes, [obj.instance_id for obj in scene.objects])
     return Frame(rgb=rgb, depth=depth.astype(np.float32), instance=instance, alpha=alpha)
+
+
+def instance_map(scene: Scene) -> np.ndarray:
+    """(H, W) uint16 instance ids only (one segmentation pass, no colour): for cheap checks."""
+    ctx, nodes = _prepare(scene)
+    if not scene.objects:
+        return np.zeros((scene.camera.height, scene.camera.width), np.uint16)
+    return _segment(ctx, nodes, [obj.instance_id for obj in scene.objects])
 
 
 def amodal_masks(scene: Scene) -> np.ndarray:
     """(N, H, W) bool: where each object would be seen if it were alone. Rendered with the same
-    segmentation pass as the instance map, so that modal and amodal masks share their edges."""
-    ctx, nodes = _prepare(scene)
+    segmentation pass as the instance map, so that modal and amodal masks share their edges. Each
+    object gets its own pass over a scene holding only it (an asset used twice in a scene shares
+    its meshes between nodes, so hiding meshes cannot isolate one of them)."""
     cam = scene.camera
     masks = np.zeros((len(scene.objects), cam.height, cam.width), bool)
-    try:
-        for i in range(len(scene.objects)):
-            for j, part_nodes in enumerate(nodes):
-                for node in part_nodes:
-                    node.mesh.is_visible = i == j
-            masks[i] = _segment(ctx, [nodes[i]], [1]) > 0
-    finally:
-        for part_nodes in nodes:
-            for node in part_nodes:
-                node.mesh.is_visible = True
+    for i, obj in enumerate(scene.objects):
+        ctx, nodes = _prepare(Scene(cam, [obj], [], ambient=scene.ambient))
+        masks[i] = _segment(ctx, nodes, [1]) > 0
     return masks
 
 

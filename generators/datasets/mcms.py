@@ -1,0 +1,875 @@
+"""MCMS (thesis, chapter 4): multi-category, multi-scene RGB-D images for cross-category 6D pose.
+
+Three variants (``--variant``):
+
+- ``toy``: one object per image, in a random orientation, on a random real photograph
+  (the library's or ``--backgrounds DIR``, e.g. SUN2012). 20 training categories, 5 unseen.
+- ``pbr``: five objects dropped onto a textured floor (pybullet, convex hulls) and settled, in a
+  room with textured walls and 1-4 random lights, photographed by a camera that circles the
+  queried object at a range of distances and elevations; the queried object is not occluded
+  (occlusion exactly 0) and, by default, not truncated. 19 training categories, 5 unseen.
+- ``occlusion``: as ``pbr`` with ``--min-occlusion`` to ``--occlusion`` (default 5-20%, the
+  thesis') of the queried object hidden by the others. ``--occlusion X`` alone implies it.
+
+Each image has one queried object (index 0 of every per-object array, instance id 1 in the
+masks); the other four come from other categories of the same split (from the training split when
+the split has too few categories, so that no held-out object appears in a training image). A
+scene gives ``--views-per-scene`` images; an object's ``--images-per-object`` images come from
+as many scenes as needed, each with its own drop, room and lights.
+
+Visibility is decided on the raster backend before the (possibly Cycles) render: modal and amodal
+masks of all five objects (`generators.render.visibility`). A camera that misses the queried
+object's bounds is redrawn (``--camera-retries``; counted in the ``camera_retries`` column and the
+card's totals), and a scene that fails that many times is rebuilt (``scene_retries``), so no
+physically based render is ever thrown away. The stored masks are the raster ones, so the stored
+fractions satisfy the bounds exactly.
+
+Columns (N = 5 objects; entries past ``num_objects`` padded with -1 / NaN / ""):
+
+- ``image`` RGB PNG; ``depth`` EXR, metres along the optical axis (0: nothing hit);
+- ``mask``: uint8 label map of the modal (visible) masks, 0 background (floor, walls, photo),
+  k = object k; ``amodal``: uint8 bit field, bit k - 1 set where object k would be seen alone;
+- ``K`` (3, 3) and the world-to-camera ``camera_R`` / ``camera_t``;
+- per object: ``categories``, ``objects`` (instance), ``meshes`` (a reference the BOP export and
+  `mesh_of` rebuild the mesh from), ``scales`` (factor applied to the library's mesh),
+  ``diameters`` (metres), ``symmetries``, ``R`` (N, 3, 3) and ``t`` (N, 3) object to camera,
+  ``bbox_visib`` and ``bbox_obj`` (x, y, w, h of the modal mask and of the amodal mask on the
+  large canvas, pixels), ``px_count_visib`` / ``px_count_amodal`` / ``px_count_all`` (modal,
+  amodal inside the image, amodal on the canvas), ``occlusion``, ``truncation``, ``visib_fract``
+  (BOP's: modal / canvas), ``keypoints_3d`` (N, 9, 3, object frame) and ``keypoints_2d``
+  (N, 9, 2, pixels);
+- ``category`` and ``object`` of the queried object, ``scene``, ``view``, ``num_objects``,
+  ``camera_retries`` and ``scene_retries`` (spent on this image).
+
+Choices of ours where the thesis is silent:
+
+- Object size: the library's instances span 8 cm (a mug) to 70 m (an airplane), and five of them
+  at their own real size cannot share one framed tabletop scene; ``--object-scale tabletop``
+  (default) rescales each object uniformly to a diameter drawn per object from
+  ``--object-diameter`` (0.10-0.40 m, LineMOD-like), as the thesis' ShapeNet models are
+  size-normalised; ``--object-scale real`` keeps the library's sizes (then the camera distance,
+  in diameters of the queried object, still frames it, but a large neighbour can hide it).
+- Camera distance in multiples of the queried object's diameter (1.5-3.0), elevation 15-60
+  degrees above the floor, vertical field of view 45 degrees, looking at the object's centre with
+  a jitter of 10% of its diameter; the azimuth advances by 360 / views between the scene's images.
+- paper: 30 training, 5 validation (val_ic) and 30 held-out (test_ic) objects per training
+  category, 30 per unseen category, 50 images each, 640x480, Cycles; small: about a tenth.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Iterator
+from dataclasses import dataclass, field
+from functools import lru_cache
+from pathlib import Path
+from typing import TYPE_CHECKING, Literal
+
+import numpy as np
+
+from generators.config_flags import require_at_least
+from generators.datasets import room, turntable
+from generators.errors import UsageError
+from generators.features import Array, FloatMap, Image, Value
+from generators.recipe import Recipe, RecipeConfig, Sample, ShardSpec
+from generators.render import RENDERERS, render
+from generators.scene import Scene, SceneObject, intrinsics, rigid
+from generators.splits import chunks
+
+if TYPE_CHECKING:
+    from assets.procedural.asset import Asset
+
+MAX_OBJECTS = 5
+VARIANTS = ("toy", "pbr", "occlusion")
+TOY_TRAIN = (
+    "airplane",
+    "bag",
+    "basket",
+    "bathtub",
+    "bed",
+    "bench",
+    "birdhouse",
+    "bookshelf",
+    "cabinet",
+    "car",
+    "camera",
+    "chair",
+    "helmet",
+    "motorcycle",
+    "mug",
+    "pillow",
+    "table",
+    "train",
+    "vessel",
+    "washer",
+)
+TOY_TEST = ("bus", "cap", "laptop", "piano", "remote")
+PBR_TRAIN = (
+    "airplane",
+    "bag",
+    "bathtub",
+    "bed",
+    "bench",
+    "bookshelf",
+    "bus",
+    "cabinet",
+    "camera",
+    "cap",
+    "chair",
+    "earphone",
+    "motorcycle",
+    "mug",
+    "table",
+    "train",
+    "vessel",
+    "washer",
+    "printer",
+)
+PBR_TEST = ("birdhouse", "car", "laptop", "piano", "sofa")
+THESIS_OCCLUSION = (0.05, 0.20)
+SIZE_STREAM = 7  # the per-object stream (assets.procedural.seeding) its tabletop diameter comes from
+FOV_Y_DEG = 45.0
+MIN_VISIBLE_PIXELS = 64  # the queried object must show at least this many pixels
+
+
+@dataclass(frozen=True)
+class MCMSConfig(RecipeConfig):
+    variant: Literal["toy", "pbr", "occlusion"] | None = field(
+        default=None,
+        metadata={"help": "toy | pbr | occlusion (default: occlusion if --occlusion > 0, else pbr)"},
+    )
+    occlusion: float = field(
+        default=0.0,
+        metadata={
+            "help": "largest occluded fraction of the queried object; > 0 implies --variant occlusion "
+            "(default there: 0.2)"
+        },
+    )
+    min_occlusion: float = field(
+        default=0.05, metadata={"help": "smallest occluded fraction (occlusion variant)"}
+    )
+    max_truncation: float = field(
+        default=0.0,
+        metadata={"help": "largest truncated fraction of the queried object (0: fully inside the image)"},
+    )
+    train_categories: tuple[str, ...] = field(default=(), metadata={"help": "default: the variant's 20 / 19"})
+    test_categories: tuple[str, ...] = field(default=(), metadata={"help": "default: the variant's 5 unseen"})
+    train_objects: int = field(
+        default=6, metadata={"help": "training objects per training category (paper 30)"}
+    )
+    val_objects: int = field(default=1, metadata={"help": "val_ic objects per training category (paper 5)"})
+    test_objects: int = field(
+        default=3, metadata={"help": "test_ic objects per training category (paper 30)"}
+    )
+    test_cc_objects: int = field(default=3, metadata={"help": "objects per unseen category (paper 30)"})
+    images_per_object: int = field(default=12, metadata={"help": "images per queried object (paper 50)"})
+    views_per_scene: int = field(default=4, metadata={"help": "images per scene (camera azimuths)"})
+    width: int = field(default=256, metadata={"help": "image width in pixels (paper 640)"})
+    height: int = field(default=192, metadata={"help": "image height in pixels (paper 480)"})
+    renderer: Literal["raster", "cycles"] = field(default="raster", metadata={"help": "render backend"})
+    samples: int = field(default=16, metadata={"help": "Cycles samples per pixel"})
+    denoise: bool = field(default=True, metadata={"help": "OpenImageDenoise on Cycles renders"})
+    object_scale: Literal["tabletop", "real"] = field(
+        default="tabletop",
+        metadata={"help": "tabletop: rescale objects to --object-diameter; real: the library's sizes"},
+    )
+    object_diameter: tuple[float, ...] = field(
+        default=(0.10, 0.40), metadata={"help": "diameter range (metres) of tabletop objects"}
+    )
+    camera_distance: tuple[float, ...] = field(
+        default=(1.5, 3.0), metadata={"help": "camera distance range, in diameters of the queried object"}
+    )
+    camera_elevation_deg: tuple[float, ...] = field(
+        default=(15.0, 60.0), metadata={"help": "camera elevation range above the floor, degrees"}
+    )
+    camera_retries: int = field(
+        default=60, metadata={"help": "camera draws per image before the scene is rebuilt"}
+    )
+    scene_retries: int = field(default=20, metadata={"help": "scene rebuilds per image before giving up"})
+    assets: str | None = field(
+        default=None,
+        metadata={
+            "help": "a folder of meshes (ShapeNetCore v2 or category/*.obj) instead of the procedural library"
+        },
+    )
+    backgrounds: str | None = field(
+        default=None,
+        metadata={"help": "a folder of background photographs for the toy variant (default: the library's)"},
+    )
+    asset_seed: int = field(default=0, metadata={"help": "seed of the procedural object library"})
+    objects_per_shard: int = field(default=8, metadata={"help": "queried objects per shard"})
+
+    PRESETS = {
+        "tiny": {
+            "train_categories": ("car", "mug", "chair"),
+            "test_categories": ("laptop",),
+            "train_objects": 2,
+            "val_objects": 1,
+            "test_objects": 1,
+            "test_cc_objects": 2,
+            "images_per_object": 4,
+            "views_per_scene": 2,
+            "width": 128,
+            "height": 96,
+        },
+        "small": {},
+        "paper": {
+            "train_objects": 30,
+            "val_objects": 5,
+            "test_objects": 30,
+            "test_cc_objects": 30,
+            "images_per_object": 50,
+            "views_per_scene": 5,
+            "width": 640,
+            "height": 480,
+            "renderer": "cycles",
+        },
+    }
+
+    def __post_init__(self) -> None:
+        set_ = object.__setattr__  # frozen: resolve the implied values once, so the card holds them
+        if not 0.0 <= self.occlusion < 1.0:
+            raise UsageError(f"--occlusion must be in [0, 1), got {self.occlusion}")
+        variant = self.variant
+        if variant is None:
+            variant = "occlusion" if self.occlusion > 0 else "pbr"
+        if variant not in VARIANTS:
+            raise UsageError(f"unknown --variant {variant!r} (choose from: {', '.join(VARIANTS)})")
+        if variant != "occlusion" and self.occlusion > 0:
+            raise UsageError(
+                f"--occlusion {self.occlusion} contradicts --variant {variant} "
+                "(occluded queries are the occlusion variant)"
+            )
+        set_(self, "variant", variant)
+        if variant == "occlusion" and self.occlusion == 0:
+            set_(self, "occlusion", THESIS_OCCLUSION[1])
+        if variant == "occlusion" and not 0.0 <= self.min_occlusion < self.occlusion:
+            raise UsageError(
+                f"--min-occlusion must be in [0, --occlusion), got {self.min_occlusion} "
+                f"with --occlusion {self.occlusion}"
+            )
+        if not 0.0 <= self.max_truncation < 1.0:
+            raise UsageError(f"--max-truncation must be in [0, 1), got {self.max_truncation}")
+        train, test = (TOY_TRAIN, TOY_TEST) if variant == "toy" else (PBR_TRAIN, PBR_TEST)
+        set_(self, "train_categories", tuple(self.train_categories) or train)
+        set_(self, "test_categories", tuple(self.test_categories) or test)
+        turntable.check_categories(self.train_categories, self.test_categories, self.assets)
+        if self.renderer not in RENDERERS:
+            raise UsageError(f"unknown --renderer {self.renderer!r} (choose from: {', '.join(RENDERERS)})")
+        require_at_least(
+            self,
+            "train_objects",
+            "images_per_object",
+            "views_per_scene",
+            "samples",
+            "camera_retries",
+            "scene_retries",
+            "objects_per_shard",
+        )
+        require_at_least(self, "val_objects", "test_objects", "test_cc_objects", "asset_seed", minimum=0)
+        require_at_least(self, "width", "height", minimum=32)
+        for name, lo in (("object_diameter", 0.0), ("camera_distance", 0.5)):
+            value = getattr(self, name)
+            if len(value) != 2 or not lo < value[0] <= value[1]:
+                raise UsageError(
+                    f"--{name.replace('_', '-')} takes LOW HIGH with {lo} < LOW <= HIGH, got {value}"
+                )
+        el = self.camera_elevation_deg
+        if len(el) != 2 or not 0.0 <= el[0] <= el[1] < 90.0:
+            raise UsageError(f"--camera-elevation-deg takes LOW HIGH in [0, 90), got {el}")
+        if self.object_scale not in ("tabletop", "real"):
+            raise UsageError(f"--object-scale must be tabletop or real, got {self.object_scale!r}")
+
+    @property
+    def multi(self) -> bool:
+        return self.variant != "toy"
+
+    @property
+    def occlusion_bounds(self) -> tuple[float, float]:
+        return (self.min_occlusion, self.occlusion) if self.variant == "occlusion" else (0.0, 0.0)
+
+
+def object_splits(config: MCMSConfig) -> dict[str, list[tuple[str, int]]]:
+    """Objects 0 .. train-1 of each training category train, the next val_objects val_ic, the next
+    test_objects test_ic; objects 0 .. test_cc-1 of each unseen category test_cc."""
+    n, v, t = config.train_objects, config.val_objects, config.test_objects
+    splits = {
+        "train": [(c, i) for c in config.train_categories for i in range(n)],
+        "val_ic": [(c, i) for c in config.train_categories for i in range(n, n + v)],
+        "test_ic": [(c, i) for c in config.train_categories for i in range(n + v, n + v + t)],
+        "test_cc": [(c, i) for c in config.test_categories for i in range(config.test_cc_objects)],
+    }
+    return {k: objs for k, objs in splits.items() if objs}
+
+
+def mesh_reference(config: MCMSConfig, category: str, instance: int) -> str:
+    """What the ``meshes`` column stores: ``procedural:<category>/<instance>@<asset_seed>`` or
+    ``folder:<category>/<instance>@<asset_seed>`` (with ``assets`` in the card's config)."""
+    source = "procedural" if config.assets is None else "folder"
+    return f"{source}:{category}/{instance}@{config.asset_seed}"
+
+
+def rebuild_asset(reference: str, scale: float, assets: str | None = None) -> Asset:
+    """The asset behind a ``meshes`` entry at its stored ``scales`` entry (``assets``: the card's
+    config value, needed for ``folder:`` references)."""
+    source, _, rest = reference.partition(":")
+    name, _, seed = rest.partition("@")
+    category, _, instance = name.partition("/")
+    if source == "procedural":
+        from assets.procedural import make_object
+
+        base = make_object(category, int(instance), int(seed))
+    elif source == "folder" and assets is not None:
+        base = turntable._mesh_folder(assets).make_object(category, int(instance), int(seed))
+    else:
+        raise UsageError(f"cannot rebuild mesh {reference!r} (a folder: reference needs its --assets folder)")
+    return base if np.isclose(scale, base.scale) else base.rescaled(scale / base.scale)
+
+
+@lru_cache(maxsize=64)
+def scene_asset(
+    category: str,
+    instance: int,
+    seed: int,
+    assets: str | None,
+    scale_mode: str,
+    diameter_range: tuple[float, float],
+) -> Asset:
+    """An object at scene scale, the same Python object while cached (raster's mesh cache hits)."""
+    if assets is None:
+        from assets.procedural import make_object
+
+        asset = make_object(category, instance, seed)
+    else:
+        asset = turntable._mesh_folder(assets).make_object(category, instance, seed)
+    if scale_mode == "real":
+        return asset
+    from assets.procedural.seeding import instance_rng
+
+    target = float(instance_rng(category, instance, seed, SIZE_STREAM).uniform(*diameter_range))
+    return asset.rescaled(target / asset.diameter)
+
+
+def _asset(config: MCMSConfig, category: str, instance: int) -> Asset:
+    return scene_asset(
+        category,
+        instance,
+        config.asset_seed,
+        config.assets,
+        config.object_scale,
+        tuple(config.object_diameter),
+    )
+
+
+def _symmetry(asset: Asset) -> str:
+    s = asset.symmetry
+    kind = getattr(s, "kind", "none")
+    if kind == "none":
+        return "none"
+    axis = ",".join(f"{v:g}" for v in s.axis)
+    return f"{kind}:{axis}" + (f":{s.order}" if kind == "discrete" else "")
+
+
+def _bbox(mask: np.ndarray, dx: int = 0, dy: int = 0) -> list[int]:
+    ys, xs = np.nonzero(mask)
+    if len(xs) == 0:
+        return [-1, -1, -1, -1]
+    return [
+        int(xs.min()) - dx,
+        int(ys.min()) - dy,
+        int(xs.max() - xs.min() + 1),
+        int(ys.max() - ys.min() + 1),
+    ]
+
+
+class MCMS(Recipe):
+    name = "mcms"
+    version = "1.0.0"
+    description = "Multi-category, multi-scene RGB-D 6D pose (toy | pbr | occlusion), five objects per image"
+    Config = MCMSConfig
+    totals = ("camera_retries", "scene_retries")
+
+    def features(self, config: MCMSConfig):
+        n = MAX_OBJECTS
+        return {
+            "image": Image(3),
+            "depth": FloatMap(),
+            "mask": Image(1),
+            "amodal": Image(1),
+            "category": Value("string"),
+            "object": Value("int64"),
+            "scene": Value("int64"),
+            "view": Value("int64"),
+            "num_objects": Value("int64"),
+            "K": Array("float64", (3, 3)),
+            "camera_R": Array("float64", (3, 3)),
+            "camera_t": Array("float64", (3,)),
+            "categories": Array("string", (n,)),
+            "objects": Array("int64", (n,)),
+            "meshes": Array("string", (n,)),
+            "scales": Array("float64", (n,)),
+            "diameters": Array("float64", (n,)),
+            "extents": Array("float64", (n, 3)),
+            "symmetries": Array("string", (n,)),
+            "R": Array("float64", (n, 3, 3)),
+            "t": Array("float64", (n, 3)),
+            "bbox_visib": Array("int64", (n, 4)),
+            "bbox_obj": Array("int64", (n, 4)),
+            "px_count_visib": Array("int64", (n,)),
+            "px_count_amodal": Array("int64", (n,)),
+            "px_count_all": Array("int64", (n,)),
+            "occlusion": Array("float64", (n,)),
+            "truncation": Array("float64", (n,)),
+            "visib_fract": Array("float64", (n,)),
+            "keypoints_3d": Array("float64", (n, 9, 3)),
+            "keypoints_2d": Array("float64", (n, 9, 2)),
+            "camera_retries": Value("int64"),
+            "scene_retries": Value("int64"),
+        }
+
+    def plan(self, config: MCMSConfig) -> list[ShardSpec]:
+        if config.backgrounds is not None and not Path(config.backgrounds).is_dir():
+            raise UsageError(f"--backgrounds {config.backgrounds}: no such folder")
+        splits = object_splits(config)
+        last = config.train_objects + config.val_objects + config.test_objects
+        turntable.check_assets(
+            config.assets,
+            {
+                **dict.fromkeys(config.train_categories, last),
+                **dict.fromkeys(config.test_categories, config.test_cc_objects),
+            },
+        )
+        if config.multi:
+            for name in splits:
+                if len(_distractor_pool(config, name, splits)) < 1:
+                    raise UsageError(
+                        f"split {name} has no objects of another category for the other "
+                        "four objects of a scene; give it more categories"
+                    )
+        return [
+            ShardSpec(split, len(group) * config.images_per_object, group)
+            for split, objects in splits.items()
+            for group in chunks(objects, config.objects_per_shard)
+        ]
+
+    def make_shard(self, config: MCMSConfig, spec: ShardSpec, rng: np.random.Generator) -> Iterator[Sample]:
+        splits = object_splits(config)
+        pool = _distractor_pool(config, spec.split, splits) if config.multi else []
+        own = len(splits.get(spec.split, []))
+        scene_index = 0
+        for category, instance in spec.payload:
+            made = 0
+            while made < config.images_per_object:
+                want = min(config.views_per_scene, config.images_per_object - made)
+                build = _toy_images if not config.multi else _pbr_images
+                for sample in build(config, rng, category, instance, (pool, own), want, made):
+                    sample["scene"] = scene_index
+                    yield sample
+                    made += 1
+                scene_index += 1
+
+    def caption(self, row: Sample) -> str:
+        occ = row.get("occlusion")
+        occ = f" occ{100 * float(np.asarray(occ)[0]):.0f}%" if occ is not None else ""
+        return f"{row.get('category', '')} {row.get('object', '')}{occ}"
+
+    def annotate(self, image: np.ndarray, row: Sample) -> np.ndarray:
+        from generators.datasets.mcms_preview import annotate
+
+        return annotate(image, row)
+
+    def info(self, dataset) -> list[str]:
+        lines = ["", "queried object (per split): occlusion and truncation ranges, retries spent"]
+        for split in dataset.splits:
+            table = dataset.read_table(split, ["occlusion", "truncation", "camera_retries", "scene_retries"])
+            occ = np.array([v[0] for v in table.column("occlusion").to_pylist()])
+            trunc = np.array([v[0] for v in table.column("truncation").to_pylist()])
+            cam = int(sum(table.column("camera_retries").to_pylist()))
+            scn = int(sum(table.column("scene_retries").to_pylist()))
+            lines.append(
+                f"  {split:<8} occlusion {occ.min():.3f}-{occ.max():.3f} (mean {occ.mean():.3f}), "
+                f"truncation {trunc.min():.3f}-{trunc.max():.3f}; camera redraws {cam}, "
+                f"scene rebuilds {scn}"
+            )
+        return lines
+
+
+def _distractor_pool(
+    config: MCMSConfig, split: str, splits: dict[str, list[tuple[str, int]]]
+) -> list[tuple[str, int]]:
+    """The objects the other four of a ``split`` scene are drawn from: the split's own, then (for a
+    held-out split with too few) the training split's, never held-out objects in training images."""
+    objs = splits.get(split, [])
+    if split == "train":
+        return objs
+    return objs + [o for o in splits.get("train", []) if o not in objs]
+
+
+def _pick_others(
+    rng: np.random.Generator, pool: list[tuple[str, int]], category: str, count: int, own: int
+) -> list[tuple[str, int]]:
+    """``count`` objects of other categories: distinct while the pool allows, the split's own
+    (the first ``own`` of the pool) first, repeating only when the pool has fewer than ``count``."""
+    first = [o for o in pool[:own] if o[0] != category]
+    rest = [o for o in pool[own:] if o[0] != category]
+    picks = [first[i] for i in rng.permutation(len(first))[:count]]
+    picks += [rest[i] for i in rng.permutation(len(rest))[: count - len(picks)]]
+    others = first + rest
+    while len(picks) < count:
+        picks.append(others[int(rng.integers(len(others)))])
+    return picks
+
+
+def _camera_K(config: MCMSConfig) -> np.ndarray:
+    return intrinsics(config.width, config.height, np.radians(FOV_Y_DEG))
+
+
+def _final_render(config: MCMSConfig, scene: Scene):
+    if config.renderer == "cycles":
+        return render(scene, "cycles", samples=config.samples, denoise=config.denoise)
+    return None  # the raster frame of the visibility check is the image
+
+
+def _pbr_images(
+    config: MCMSConfig,
+    rng: np.random.Generator,
+    category: str,
+    instance: int,
+    pool: tuple[list[tuple[str, int]], int],
+    want: int,
+    start_view: int,
+) -> Iterator[Sample]:
+    """Up to ``want`` images of one scene around the queried object; a scene whose camera draws
+    keep missing the bounds is rebuilt (counted), so the caller always gets ``want``."""
+    from generators.physics.settle import settle
+    from generators.render.raster import render as raster_render
+    from generators.render.visibility import (
+        may_occlude,
+        occlusion_of,
+        projected_inside,
+        visibility,
+        world_vertices,
+    )
+
+    lo, hi = config.occlusion_bounds
+    K = _camera_K(config)
+    scene_retries = 0
+    while True:
+        keys = [(category, instance), *_pick_others(rng, pool[0], category, MAX_OBJECTS - 1, pool[1])]
+        assets = [_asset(config, c, i) for c, i in keys]
+        radii = np.array([np.linalg.norm(a.extents) / 2 for a in assets])
+        xy = np.zeros((MAX_OBJECTS, 2))
+        for k in range(1, MAX_OBJECTS):
+            # Occlusion needs neighbours close to the query; the unoccluded variants spread out.
+            gap = radii[0] * (
+                rng.uniform(0.0, 0.3) if config.variant == "occlusion" else rng.uniform(0.3, 2.0)
+            )
+            angle = rng.uniform(0, 2 * np.pi)
+            xy[k] = (radii[0] + radii[k] + gap) * np.array([np.cos(angle), np.sin(angle)])
+        settled = settle(assets, xy, rng)
+        if settled.penetration > 0.005 * max(1.0, float(radii.max()) / 0.2):
+            scene_retries += 1
+            if scene_retries > config.scene_retries:
+                raise RuntimeError(
+                    f"mcms: no settled scene for {category}/{instance} without interpenetration"
+                )
+            continue
+        objects = [
+            SceneObject(a, pose, k + 1) for k, (a, pose) in enumerate(zip(assets, settled.poses, strict=True))
+        ]
+        centre = settled.poses[0][:3, 3] + assets[0].bounds.mean(0)
+        spread = float(np.linalg.norm(np.array([o.pose[:2, 3] for o in objects]), axis=1).max() + radii.max())
+        half = max(4.0 * spread, 8.0 * radii[0] * config.camera_distance[1])
+        look = int(rng.integers(1 << 16))
+        static = room.room(half, half, look, config.asset_seed)
+        lights = room.random_lights(
+            rng, np.array([centre[0], centre[1], 0.0]), 2.5 * radii[0] * config.camera_distance[1] + spread
+        )
+        azimuth0 = rng.uniform(0, 2 * np.pi)
+        vertices = [world_vertices(o) for o in objects]
+        made, failed = [], False
+        for v in range(want):
+            tries = 0
+            search = CameraSearch(config, rng, objects, radii, centre, v, azimuth0, K, 8.0 * half)
+            while True:
+                cam = search.next()
+                accepted, occ = False, None
+                # Cheap tests first: projected vertices (truncation), then two segmentation passes
+                # (occlusion); the full render and all masks only for a camera that passes them.
+                if config.max_truncation > 0 or projected_inside(cam, vertices[0]):
+                    if may_occlude(cam, vertices, 0):
+                        occ, visible = occlusion_of(Scene(cam, objects, []), 0)
+                    else:  # exactly 0: the full render below counts the visible pixels
+                        occ, visible = 0.0, MIN_VISIBLE_PIXELS
+                    if lo <= occ <= hi and visible >= MIN_VISIBLE_PIXELS:
+                        scene = Scene(cam, [*objects, *static], lights, ambient=0.25)
+                        frame = raster_render(scene)
+                        vis = visibility(scene, frame, list(range(MAX_OBJECTS)))
+                        accepted = _meets(config, vis)
+                if accepted:
+                    break
+                search.feedback(occ)
+                tries += 1
+                if tries >= config.camera_retries:
+                    failed = True
+                    break
+            if failed:
+                break
+            made.append((scene, frame, vis, tries))
+        if failed and not made:
+            scene_retries += 1
+            if scene_retries > config.scene_retries:
+                raise RuntimeError(
+                    f"mcms: no camera meets the bounds for {category}/{instance} in "
+                    f"{config.scene_retries} scenes; loosen --occlusion/--max-truncation"
+                )
+            continue
+        for k, (scene, frame, vis, tries) in enumerate(made):
+            final = _final_render(config, scene) or frame
+            yield _sample(
+                config, scene, final, vis, keys, assets, start_view + k, tries, scene_retries if k == 0 else 0
+            )
+        return
+
+
+def _meets(config: MCMSConfig, vis) -> bool:
+    """Whether the queried object (index 0) meets the variant's occlusion and truncation bounds."""
+    lo, hi = config.occlusion_bounds
+    return bool(
+        lo <= vis.occlusion[0] <= hi
+        and vis.truncation[0] <= config.max_truncation
+        and vis.modal_pixels[0] >= MIN_VISIBLE_PIXELS
+        and not vis.clipped[0]
+    )
+
+
+class CameraSearch:
+    """Cameras on the shell around the queried object for image ``view`` of its scene.
+
+    The azimuth advances by one sector per view. For the occlusion variant, plain draws rarely
+    land in a 5-20% window (measured: 4% of them), so a draw instead looks past one neighbour
+    (chosen with probability by size) from a low elevation, and `feedback` bisects the azimuth
+    offset from that neighbour towards an occlusion target drawn uniformly in the window:
+    occlusion falls from its value behind the neighbour to 0 at the edge of the angle the pair
+    subtends. A draw whose first camera (straight behind the neighbour) is occluded less than the
+    window's minimum, or any truncated camera, starts a new draw."""
+
+    def __init__(
+        self,
+        config: MCMSConfig,
+        rng: np.random.Generator,
+        objects: list[SceneObject],
+        radii: np.ndarray,
+        centre: np.ndarray,
+        view: int,
+        azimuth0: float,
+        K: np.ndarray,
+        zfar: float,
+    ) -> None:
+        self.config, self.rng, self.objects, self.radii, self.centre = config, rng, objects, radii, centre
+        self.view, self.azimuth0, self.K, self.zfar = view, azimuth0, K, zfar
+        self.diameter = objects[0].asset.diameter
+        self.aim: dict | None = None
+
+    def _camera(self, azimuth: float, elevation: float, distance: float, target: np.ndarray):
+        c = self.config
+        return room.shell_camera(self.K, c.width, c.height, target, distance, elevation, azimuth, self.zfar)
+
+    def next(self):
+        c, rng = self.config, self.rng
+        if self.aim is not None:
+            a = self.aim
+            return self._camera(
+                a["base"] + a["sign"] * a["offset"], a["elevation"], a["distance"], a["target"]
+            )
+        low, high = c.camera_elevation_deg
+        distance = self.diameter * rng.uniform(*c.camera_distance)
+        target = self.centre + rng.normal(0, 0.1 * self.diameter, 3)
+        if c.variant != "occlusion":
+            sector = 2 * np.pi / c.views_per_scene
+            azimuth = self.azimuth0 + self.view * sector + rng.uniform(0, sector)
+            return self._camera(azimuth, np.radians(rng.uniform(low, high)), distance, target)
+        radii = self.radii
+        k = 1 + int(rng.choice(len(self.objects) - 1, p=radii[1:] / radii[1:].sum()))
+        offset = self.objects[k].pose[:2, 3] - self.objects[0].pose[:2, 3]
+        self.aim = {
+            "base": float(np.arctan2(offset[1], offset[0])),
+            "sign": float(rng.choice([-1.0, 1.0])),
+            "offset": 0.0,
+            "lo": 0.0,
+            "hi": float(np.arctan2(radii[0] + radii[k], max(np.linalg.norm(offset), 1e-6))),
+            "goal": float(rng.uniform(*c.occlusion_bounds)),
+            "steps": 0,
+            "elevation": float(np.radians(rng.uniform(low, low + (high - low) / 3))),
+            "distance": distance,
+            "target": target,
+        }
+        return self.next()
+
+    def feedback(self, occlusion: float | None) -> None:
+        """The rejected camera's occlusion of the queried object (None: truncated)."""
+        a = self.aim
+        if a is None:
+            return
+        lo = self.config.occlusion_bounds[0]
+        a["steps"] += 1
+        if occlusion is None or (a["steps"] == 1 and occlusion < lo) or a["steps"] >= 8:
+            self.aim = None  # a new draw
+            return
+        if occlusion > a["goal"]:
+            a["lo"] = a["offset"]
+        else:
+            a["hi"] = a["offset"]
+        a["offset"] = 0.5 * (a["lo"] + a["hi"]) if a["steps"] > 1 or occlusion > a["goal"] else a["hi"]
+
+
+def _toy_images(
+    config: MCMSConfig,
+    rng: np.random.Generator,
+    category: str,
+    instance: int,
+    pool: tuple[list[tuple[str, int]], int],
+    want: int,
+    start_view: int,
+) -> Iterator[Sample]:
+    """``want`` images of the object alone in a random orientation on a real photograph."""
+    from assets.procedural.backgrounds import real_background
+    from generators.datasets.shapenet2d import composite
+    from generators.physics.settle import random_rotation
+    from generators.render.raster import render as raster_render
+    from generators.render.visibility import visibility
+
+    K = _camera_K(config)
+    asset = _asset(config, category, instance)
+    diameter = asset.diameter
+    for v in range(want):
+        tries = 0
+        while True:
+            distance = diameter * rng.uniform(*config.camera_distance)
+            cam = room.shell_camera(
+                K,
+                config.width,
+                config.height,
+                np.zeros(3),
+                distance,
+                np.radians(rng.uniform(*config.camera_elevation_deg)),
+                rng.uniform(0, 2 * np.pi),
+                zfar=10.0 * distance,
+            )
+            R = random_rotation(rng)
+            offset = rng.normal(0, 0.1 * diameter, 3)
+            obj = SceneObject(asset, rigid(R, offset - R @ asset.bounds.mean(0)), 1)
+            lights = room.random_lights(rng, np.zeros(3), 2.0 * distance)
+            scene = Scene(cam, [obj], lights, background=turntable.BLACK, ambient=0.3)
+            frame = raster_render(scene)
+            vis = visibility(scene, frame, [0])
+            if (
+                vis.truncation[0] <= config.max_truncation
+                and vis.modal_pixels[0] >= MIN_VISIBLE_PIXELS
+                and not vis.clipped[0]
+            ):
+                break
+            tries += 1
+            if tries >= config.camera_retries * config.scene_retries:
+                raise RuntimeError(f"mcms: no camera meets the bounds for {category}/{instance}")
+        final = _final_render(config, scene) or frame
+        background = real_background(rng, (config.height, config.width), config.backgrounds)
+        image, _ = composite(final.rgb, turntable.coverage(final), background)
+        final.rgb = image
+        yield _sample(config, scene, final, vis, [(category, instance)], [asset], start_view + v, tries, 0)
+
+
+def _sample(
+    config: MCMSConfig,
+    scene: Scene,
+    frame,
+    vis,
+    keys,
+    assets,
+    view: int,
+    camera_retries: int,
+    scene_retries: int,
+) -> Sample:
+    from generators.render.visibility import canvas_camera
+
+    n, count = MAX_OBJECTS, len(assets)
+    cam = scene.camera
+    mask = np.zeros((cam.height, cam.width), np.uint8)
+    amodal = np.zeros((cam.height, cam.width), np.uint8)
+    for k in range(count):
+        mask[vis.modal[k]] = k + 1
+        amodal |= vis.amodal[k].astype(np.uint8) << k
+    R = np.full((n, 3, 3), np.nan)
+    t = np.full((n, 3), np.nan)
+    kp3 = np.full((n, 9, 3), np.nan)
+    kp2 = np.full((n, 9, 2), np.nan)
+    bbox_visib = np.full((n, 4), -1, np.int64)
+    bbox_obj = np.full((n, 4), -1, np.int64)
+    big, dx, dy = canvas_camera(cam)
+    for k, asset in enumerate(assets):
+        R[k], t[k] = scene.object_to_camera(k)
+        kp3[k] = asset.keypoints
+        cam_pts = kp3[k] @ R[k].T + t[k]
+        uv = cam_pts @ cam.K.T
+        kp2[k] = uv[:, :2] / uv[:, 2:3]
+        bbox_visib[k] = _bbox(vis.modal[k])
+        bbox_obj[k] = (
+            _bbox(vis.amodal[k])
+            if vis.canvas_pixels[k] == vis.amodal_pixels[k]
+            else _projected_bbox(big, scene.objects[k], dx, dy)
+        )
+
+    def pad(values, fill, dtype=None):
+        out = np.full(n, fill, dtype=dtype or np.asarray(fill).dtype)
+        out[:count] = values
+        return out
+
+    occlusion, truncation = vis.occlusion[:count], vis.truncation[:count]
+    return {
+        "image": frame.rgb,
+        "depth": frame.depth.astype(np.float32),
+        "mask": mask,
+        "amodal": amodal,
+        "category": keys[0][0],
+        "object": keys[0][1],
+        "scene": -1,
+        "view": view,
+        "num_objects": count,
+        "K": cam.K.copy(),
+        "camera_R": cam.world_to_camera[:3, :3].copy(),
+        "camera_t": cam.world_to_camera[:3, 3].copy(),
+        "categories": pad([c for c, _ in keys], "", object),
+        "objects": pad([i for _, i in keys], -1, np.int64),
+        "meshes": pad([mesh_reference(config, c, i) for c, i in keys], "", object),
+        "scales": pad([a.scale for a in assets], np.nan),
+        "diameters": pad([a.diameter for a in assets], np.nan),
+        "extents": np.vstack([*[a.extents for a in assets], np.full((n - count, 3), np.nan)]),
+        "symmetries": pad([_symmetry(a) for a in assets], "", object),
+        "R": R,
+        "t": t,
+        "bbox_visib": bbox_visib,
+        "bbox_obj": bbox_obj,
+        "px_count_visib": pad(vis.modal_pixels[:count], -1, np.int64),
+        "px_count_amodal": pad(vis.amodal_pixels[:count], -1, np.int64),
+        "px_count_all": pad(vis.canvas_pixels[:count], -1, np.int64),
+        "occlusion": pad(occlusion, np.nan),
+        "truncation": pad(truncation, np.nan),
+        "visib_fract": pad(vis.modal_pixels[:count] / np.maximum(vis.canvas_pixels[:count], 1), np.nan),
+        "keypoints_3d": kp3,
+        "keypoints_2d": kp2,
+        "camera_retries": camera_retries,
+        "scene_retries": scene_retries,
+    }
+
+
+def _projected_bbox(cam, obj: SceneObject, dx: int, dy: int) -> list[int]:
+    """The amodal box of a truncated object, from its amodal mask on the large canvas, in image
+    pixel coordinates (may start left of / above the image)."""
+    from generators.render.raster import amodal_masks
+
+    mask = amodal_masks(Scene(cam, [obj], []))[0]
+    return _bbox(mask, dx, dy)
+
+
+def decode_amodal(bits: np.ndarray, count: int = MAX_OBJECTS) -> np.ndarray:
+    """(count, H, W) bool amodal masks from the ``amodal`` bit field."""
+    return np.stack([(bits >> k) & 1 for k in range(count)]).astype(bool)
