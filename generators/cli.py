@@ -1,4 +1,4 @@
-"""``mvgen``: list, make, inspect, verify and preview datasets.
+"""``mvgen``: list, make, inspect, verify, preview and export datasets.
 
 ``mvgen list`` imports the recipe modules but never torch or bpy (recipes import those lazily).
 """
@@ -118,6 +118,24 @@ def cmd_export_assets(args: argparse.Namespace) -> int:
     return 0
 
 
+def cmd_export_bop(args: argparse.Namespace) -> int:
+    from generators.bop import export_bop
+    from generators.dataset import open_dataset
+    from generators.progress import ItemProgress
+
+    dataset = open_dataset(args.path)
+    total = sum(dataset.num_rows(s) for s in (args.split or dataset.splits) if s in dataset.splits)
+    progress = ItemProgress("mvgen export bop", "images", quiet=args.quiet)
+    progress.start(total)
+    try:
+        done = export_bop(dataset, args.out, args.split, progress=progress.advance)
+    finally:
+        progress.stop()
+    if not args.quiet:
+        print(f"wrote {done.images} images in {done.scenes} scenes and {done.models} models under {args.out}")
+    return 0
+
+
 def _write_png(path: str, data: bytes) -> None:
     target = Path(path)
     if not target.parent.is_dir():
@@ -189,12 +207,18 @@ def build_parser(argv: list[str]) -> argparse.ArgumentParser:
     p.add_argument("--out", required=True, help="PNG file to write")
     p.set_defaults(func=cmd_assets_preview)
 
-    export = sub.add_parser("export", help="write a dataset's objects out as files")
+    export = sub.add_parser("export", help="write a dataset out as files for other tools")
     esub = export.add_subparsers(dest="export_command", required=True, parser_class=UsageParser)
     p = esub.add_parser("assets", help="the URDF (letters) or MJCF (bottles) file of every object")
     p.add_argument("path", help="a letters or bottles dataset")
     p.add_argument("--out", required=True, help="folder to create: <split>/<category>/<file>")
     p.set_defaults(func=cmd_export_assets)
+    p = esub.add_parser("bop", help="an mcms dataset in the BOP layout (bop_toolkit), poses in mm")
+    p.add_argument("path", help="an mcms dataset")
+    p.add_argument("--out", required=True, help="folder to create (its name is the BOP dataset name)")
+    p.add_argument("--split", action="append", help="only this split (repeatable; default: all)")
+    p.add_argument("--quiet", action="store_true", help="no progress bar and no summary")
+    p.set_defaults(func=cmd_export_bop)
     return parser
 
 

@@ -38,7 +38,8 @@ Columns (N = 5 objects; entries past ``num_objects`` padded with -1 / NaN / ""):
   amodal inside the image, amodal on the canvas), ``occlusion``, ``truncation``, ``visib_fract``
   (BOP's: modal / canvas), ``keypoints_3d`` (N, 9, 3, object frame) and ``keypoints_2d``
   (N, 9, 2, pixels);
-- ``category`` and ``object`` of the queried object, ``scene``, ``view``, ``num_objects``,
+- ``category`` and ``object`` of the queried object, ``scene`` (the physical scene: unique over
+  the dataset, shard i's from i * 1,000,000), ``view``, ``num_objects``,
   ``camera_retries`` and ``scene_retries`` (spent on this image).
 
 Choices of ours where the thesis is silent:
@@ -79,6 +80,7 @@ if TYPE_CHECKING:
     from assets.procedural.asset import Asset
 
 MAX_OBJECTS = 5
+SCENES_PER_SHARD = 1_000_000  # scene ids of shard i start at i * SCENES_PER_SHARD
 VARIANTS = ("toy", "pbr", "occlusion")
 TOY_TRAIN = (
     "airplane",
@@ -455,7 +457,7 @@ class MCMS(Recipe):
         splits = object_splits(config)
         pool = _distractor_pool(config, spec.split, splits) if config.multi else []
         own = len(splits.get(spec.split, []))
-        scene_index = 0
+        scene_index = SCENES_PER_SHARD * spec.index  # unique over the dataset, whatever the workers
         for category, instance in spec.payload:
             made = 0
             while made < config.images_per_object:
