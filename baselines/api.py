@@ -53,12 +53,23 @@ class Method:
         self.seed = seed
         self.device = torch.device(device)
 
+    @classmethod
+    def describe(cls, hparams: dict[str, Any]) -> tuple[list[str], set[str]]:
+        """How tables name a configuration: short words for its defining choices (e.g. ``["max",
+        "FCL"]``) and the hyperparameters those words account for. Default: no words."""
+        return [], set()
+
     def train_step(self, batch: Batch) -> dict[str, float]:
         raise NotImplementedError
 
     def predict(self, batch: Batch) -> torch.Tensor:
         """Predicted target labels, shape (B, T, D)."""
         raise NotImplementedError
+
+    # Optional, for the evaluation analyses (benchmarks.analyses); methods without them are skipped
+    # or, for the first, evaluated K by K through `predict`:
+    #   predict_context_sizes(batch, sizes) -> list of `predict` with the first k contexts, k in sizes
+    #   task_representation(batch) -> (B, R) one vector per task from its context
 
     def state_dict(self) -> dict[str, Any]:
         raise NotImplementedError

@@ -10,6 +10,19 @@ FCL (functional contrastive learning, Sec. 3.3.4): when ``fcl_weight`` > 0 the t
 encoded with its labels too; the max over each set's r_i gives a positive pair per task, the other
 tasks of the batch are the negatives, and NT-Xent at temperature ``temperature`` is added to the
 task loss with that weight. The decoder never sees target labels.
+
+MR (meta-regularisation, Yin et al. 2020; thesis Eq. 3.7): when ``mr_beta`` > 0 the image encoder's
+weights become a factorised Gaussian (`baselines.meta_regularization.GaussianWeights`), sampled
+once per training batch (one draw for the context and the target images), and ``mr_beta`` *
+KL(q || N(0, I)) is added to the loss; predictions use the means. The image encoder is the part
+that maps a target image to the decoder's input, so it is where a CNP can memorise the training
+tasks (the thesis' code and Yin et al.'s MR-CNP make it stochastic too); the encoder of (x, y)
+pairs, the aggregator and the decoder stay deterministic.
+
+`CNP.task_representation` gives one vector per task from its context alone, for the clustering
+analysis (thesis Table 3.11): the aggregated representation for ``mean`` and ``max``, the
+posterior mean for ``ba``, and for ``ca`` (whose representation depends on the target) the max over
+the contexts' r_i, FCL's task representation.
 """
 
 from __future__ import annotations
@@ -18,11 +31,13 @@ from typing import Any
 
 import torch
 from torch import nn
+from torch.func import functional_call
 
-from baselines.aggregators import AGGREGATORS, make_aggregator
+from baselines.aggregators import AGGREGATORS, BayesianAggregation, Pooling, make_aggregator
 from baselines.api import Batch, Method, TaskSpec
 from baselines.encoders import ConvEncoder
 from baselines.losses import LabelHead, nt_xent
+from baselines.meta_regularization import GaussianWeights
 
 
 def mlp(sizes: list[int]) -> nn.Sequential:
@@ -52,21 +67,49 @@ class CNPNetwork(nn.Module):
         """r = h(x, y): (B, N, dim) image features and (B, N, label_in) labels -> (B, N, dim)."""
         return self.encoder(torch.cat([features, self.embed(labels)], -1))
 
-    def forward(self, context_x: torch.Tensor, context_labels: torch.Tensor, target_x: torch.Tensor,
-                target_labels: torch.Tensor | None = None
-                ) -> tuple[torch.Tensor, tuple[torch.Tensor, torch.Tensor] | None]:
-        """Raw outputs and, given target labels, FCL's pair (max_i r_C,i, max_j r_T,j), each (B, dim)."""
-        k = context_x.shape[1]
-        images = torch.cat([context_x, target_x], 1)  # one conv pass over both sets
+    def features(self, images: torch.Tensor, weights: dict[str, torch.Tensor] | None = None) -> torch.Tensor:
+        """(B, N, C, H, W) images -> (B, N, dim), with the image encoder's own or the given weights."""
         flat = images.flatten(0, 1).contiguous(memory_format=torch.channels_last)
-        features = self.images(flat).unflatten(0, images.shape[:2])
+        out = self.images(flat) if weights is None else functional_call(self.images, weights, (flat,))
+        return out.unflatten(0, images.shape[:2])
+
+    def forward(self, context_x: torch.Tensor, context_labels: torch.Tensor, target_x: torch.Tensor,
+                target_labels: torch.Tensor | None = None, weights: dict[str, torch.Tensor] | None = None
+                ) -> tuple[torch.Tensor, tuple[torch.Tensor, torch.Tensor] | None]:
+        """Raw outputs and, given target labels, FCL's pair (max_i r_C,i, max_j r_T,j), each (B, dim).
+        ``weights`` replace the image encoder's parameters (MR's sampled weights)."""
+        k = context_x.shape[1]
+        features = self.features(torch.cat([context_x, target_x], 1), weights)  # one conv pass, both sets
         context, target = features[:, :k], features[:, k:]
         r = self.represent(context, context_labels)
-        task = self.aggregator(r, context, target)
-        out = self.decoder(torch.cat([target, task], -1))
+        out = self.decode(r, context, target)
         if target_labels is None:
             return out, None
         return out, (r.amax(1), self.represent(target, target_labels).amax(1))
+
+    def decode(self, r: torch.Tensor, context: torch.Tensor, target: torch.Tensor) -> torch.Tensor:
+        """Raw outputs (B, T, out) from context representations and context and target features."""
+        return self.decoder(torch.cat([target, self.aggregator(r, context, target)], -1))
+
+    def outputs_for_sizes(self, context_x: torch.Tensor, context_labels: torch.Tensor, target_x: torch.Tensor,
+                          sizes: list[int]) -> list[torch.Tensor]:
+        """`forward`'s outputs with the first n contexts, for each n in ``sizes``; images encoded once."""
+        k = context_x.shape[1]
+        features = self.features(torch.cat([context_x, target_x], 1))
+        context, target = features[:, :k], features[:, k:]
+        r = self.represent(context, context_labels)
+        return [self.decode(r[:, :n], context[:, :n], target) for n in sizes]
+
+    def task_representation(self, context_x: torch.Tensor, context_labels: torch.Tensor) -> torch.Tensor:
+        """(B, R): one representation per task from its context (see the module docstring)."""
+        features = self.features(context_x)
+        r = self.represent(features, context_labels)
+        agg = self.aggregator
+        if isinstance(agg, BayesianAggregation):
+            return agg.posterior(r)[0]
+        if isinstance(agg, Pooling):
+            return agg(r, features, features[:, :1])[:, 0]
+        return r.amax(1)
 
 
 class CNP(Method):
@@ -82,7 +125,17 @@ class CNP(Method):
         "fcl_weight": 0.0,  # > 0 turns FCL on
         "temperature": 0.07,  # NT-Xent's tau
         "label_scale": 1.0,  # vector labels are divided by this for training; "image": the image side
+        "mr_beta": 0.0,  # MR weight of KL(q(image encoder) || N(0, I)); 0: off
     }
+    AGGREGATOR_NAMES = {"mean": "mean", "max": "max", "ba": "BA", "ca": "CA"}
+
+    @classmethod
+    def describe(cls, hparams: dict[str, Any]) -> tuple[list[str], set[str]]:
+        words = [cls.AGGREGATOR_NAMES.get(hparams["aggregator"], str(hparams["aggregator"]))]
+        weight = hparams["fcl_weight"]
+        if weight > 0:
+            words.append("FCL" if weight == 1 else f"FCL {weight:g}")
+        return words, {"aggregator", "fcl_weight"}
 
     def __init__(self, spec: TaskSpec, hparams: dict[str, Any] | None = None, seed: int = 0,
                  device: str = "cpu") -> None:
@@ -91,8 +144,8 @@ class CNP(Method):
         if hp["aggregator"] not in AGGREGATORS:
             choices = ", ".join(AGGREGATORS)
             raise ValueError(f"unknown aggregator {hp['aggregator']!r} (choose from: {choices})")
-        if hp["fcl_weight"] < 0 or hp["temperature"] <= 0:
-            raise ValueError("fcl_weight must be >= 0 and temperature > 0")
+        if hp["fcl_weight"] < 0 or hp["temperature"] <= 0 or hp["mr_beta"] < 0:
+            raise ValueError("fcl_weight and mr_beta must be >= 0 and temperature > 0")
         scale = hp["label_scale"]
         if isinstance(scale, str):
             if scale != "image":
@@ -104,7 +157,9 @@ class CNP(Method):
             torch.manual_seed(seed)
             self.net = CNPNetwork(spec.input_shape[0], self.head.in_dim, self.head.out_dim, hp["aggregator"],
                                   hp["dim"], hp["width"], hp["label_embedding"], hp["heads"]).to(self.device)
-        self.opt = torch.optim.Adam(self.net.parameters(), lr=hp["lr"])
+        self.mr = GaussianWeights(self.net.images).to(self.device) if hp["mr_beta"] > 0 else None
+        mr_params = list(self.mr.parameters()) if self.mr is not None else []
+        self.opt = torch.optim.Adam([*self.net.parameters(), *mr_params], lr=hp["lr"])
         self.steps = 0
 
     @property
@@ -113,14 +168,18 @@ class CNP(Method):
 
     def train_step(self, batch: Batch) -> dict[str, float]:
         self.net.train()
+        weights = self.mr.sample() if self.mr is not None else None
         out, pair = self.net(batch.context_x, self.head.inputs(batch.context_y), batch.target_x,
-                             self.head.inputs(batch.target_y) if self.fcl else None)
+                             self.head.inputs(batch.target_y) if self.fcl else None, weights)
         task_loss = self.head.loss(out, batch.target_y)
         losses = {"task_loss": task_loss}
         loss = task_loss
         if pair is not None:
             losses["fcl_loss"] = nt_xent(*pair, self.hparams["temperature"])
             loss = loss + self.hparams["fcl_weight"] * losses["fcl_loss"]
+        if self.mr is not None:
+            losses["kl"] = self.mr.kl()
+            loss = loss + self.hparams["mr_beta"] * losses["kl"]
         self.opt.zero_grad(set_to_none=True)
         loss.backward()
         self.opt.step()
@@ -133,10 +192,30 @@ class CNP(Method):
         out, _ = self.net(batch.context_x, self.head.inputs(batch.context_y), batch.target_x)
         return self.head.labels(out)
 
+    @torch.no_grad()
+    def predict_context_sizes(self, batch: Batch, sizes: list[int]) -> list[torch.Tensor]:
+        """`predict` with the first k contexts of ``batch``, for each k in ``sizes`` (each image
+        encoded once: the error-against-context-size curve)."""
+        self.net.eval()
+        outs = self.net.outputs_for_sizes(batch.context_x, self.head.inputs(batch.context_y), batch.target_x,
+                                          sizes)
+        return [self.head.labels(out) for out in outs]
+
+    @torch.no_grad()
+    def task_representation(self, batch: Batch) -> torch.Tensor:
+        """(B, R) task representations from the contexts of ``batch`` (targets unused)."""
+        self.net.eval()
+        return self.net.task_representation(batch.context_x, self.head.inputs(batch.context_y))
+
     def state_dict(self) -> dict[str, Any]:
-        return {"net": self.net.state_dict(), "opt": self.opt.state_dict(), "steps": self.steps}
+        state = {"net": self.net.state_dict(), "opt": self.opt.state_dict(), "steps": self.steps}
+        if self.mr is not None:
+            state["mr"] = self.mr.state_dict()
+        return state
 
     def load_state_dict(self, state: dict[str, Any]) -> None:
         self.net.load_state_dict(state["net"])
+        if self.mr is not None:
+            self.mr.load_state_dict(state["mr"])
         self.opt.load_state_dict(state["opt"])
         self.steps = int(state["steps"])

@@ -14,8 +14,9 @@ the same way (``eval_inner_steps``, default the training steps) and makes no out
 its reference code's MAML) or only the ``head`` (the encoder then runs once per batch, not once per
 inner step; much cheaper). Meta-regularisation (MR, Yin et al., 2020; thesis Eq. 3.7) needs
 ``head``: the parameters not adapted, here the encoder, become a factorised Gaussian
-q(theta; mu, sigma), sampled once per training batch by reparameterisation, and the outer loss gains
-``mr_beta`` * KL(q || N(0, I)); ``predict`` uses the posterior mean. ``mr_beta = 0`` turns MR off.
+q(theta; mu, sigma) (`baselines.meta_regularization.GaussianWeights`), sampled once per training
+batch by reparameterisation, and the outer loss gains ``mr_beta`` * KL(q || N(0, I)); ``predict``
+uses the posterior mean. ``mr_beta = 0`` turns MR off.
 
 ``pixel_labels`` divides vector labels in pixels (Distractor centres) by the image side for
 training, so losses and inner learning rates do not depend on the image size; predictions are
@@ -24,24 +25,21 @@ mapped back to pixels.
 
 from __future__ import annotations
 
-import math
 from collections.abc import Callable
 from typing import Any, ClassVar
 
 import torch
-import torch.nn.functional as F
 from torch import nn
 from torch.func import functional_call, grad, vmap
 
 from baselines.api import Batch, Method, TaskSpec
 from baselines.encoders import ConvEncoder
 from baselines.losses import LabelHead
+from baselines.meta_regularization import GaussianWeights
 
 Params = dict[str, torch.Tensor]
 Forward = Callable[[Params, torch.Tensor], torch.Tensor]  # (params, one task's inputs) -> raw outputs
 Loss = Callable[[torch.Tensor, torch.Tensor], torch.Tensor]  # (raw outputs, labels) -> mean loss
-
-SIGMA0 = 1e-2  # initial posterior standard deviation of every MR weight (the thesis is silent)
 
 
 class Regressor(nn.Module):
@@ -92,11 +90,6 @@ def task_losses(forward: Forward, params: Params, context_x: torch.Tensor, conte
     return torch.stack([one(*task) for task in zip(context_x, context_y, target_x, target_y, strict=True)])
 
 
-def gaussian_kl(mu: torch.Tensor, sigma: torch.Tensor) -> torch.Tensor:
-    """KL(N(mu, sigma^2) || N(0, 1)) summed over all entries."""
-    return (0.5 * (sigma**2 + mu**2 - 1) - torch.log(sigma)).sum()
-
-
 class MAML(Method):
     name = "maml"
     version = "1.0.0"
@@ -115,6 +108,13 @@ class MAML(Method):
     }
     vectorize: bool = True  # vmap over tasks; False runs the per-task loop (tests, perf)
 
+    @classmethod
+    def describe(cls, hparams: dict[str, Any]) -> tuple[list[str], set[str]]:
+        words = ["head" if hparams["adapt"] == "head" else "all weights"]
+        if hparams["first_order"]:
+            words.append("first order")
+        return words, {"adapt", "first_order"}
+
     def __init__(self, spec: TaskSpec, hparams: dict[str, Any] | None = None, seed: int = 0,
                  device: str = "cpu") -> None:
         super().__init__(spec, hparams, seed, device)
@@ -130,29 +130,26 @@ class MAML(Method):
         self.labels = LabelHead(spec, scale=float(max(spec.input_shape[1:])) if pixels else 1.0)
         self.net = Regressor(spec.input_shape[0], self.labels.out_dim, h["feature_dim"], h["hidden"],
                              h["width"]).to(self.device)
-        self.rho = nn.ParameterDict()  # MR: softplus(rho) is each encoder weight's posterior std
-        if h["mr_beta"] > 0:
-            rho0 = math.log(math.expm1(SIGMA0))
-            for k, p in self.net.encoder.named_parameters():
-                self.rho[k.replace(".", "_")] = nn.Parameter(torch.full_like(p, rho0))
+        # MR: the encoder's weights become a Gaussian posterior (its rho are the std parameters)
+        self.mr = GaussianWeights(self.net.encoder).to(self.device) if h["mr_beta"] > 0 else None
         self.opt = torch.optim.Adam([*self.net.parameters(), *self.rho.parameters()], lr=h["lr"])
         self.steps = 0
 
     # -- the model, functionally ---------------------------------------------------------------------
 
+    @property
+    def rho(self) -> nn.ParameterDict:
+        """The MR posterior's std parameters (empty without MR)."""
+        return self.mr.rho if self.mr is not None else nn.ParameterDict()
+
     def _encoder_params(self, sample: bool) -> Params:
-        mu = dict(self.net.encoder.named_parameters())
-        if not sample or not len(self.rho):
-            return mu
-        return {k: m + F.softplus(self.rho[k.replace(".", "_")]) * torch.randn_like(m) for k, m in mu.items()}
+        if not sample or self.mr is None:
+            return dict(self.net.encoder.named_parameters())
+        return self.mr.sample()
 
     def kl(self) -> torch.Tensor:
         """KL(q(encoder weights) || N(0, I)) of the MR posterior (0 without MR)."""
-        total = torch.zeros((), device=self.device)
-        for k, m in self.net.encoder.named_parameters():
-            if k.replace(".", "_") in self.rho:
-                total = total + gaussian_kl(m, F.softplus(self.rho[k.replace(".", "_")]))
-        return total
+        return self.mr.kl() if self.mr is not None else torch.zeros((), device=self.device)
 
     def _setup(self, context_x: torch.Tensor, target_x: torch.Tensor,
                sample: bool) -> tuple[Forward, Params, torch.Tensor, torch.Tensor]:
@@ -191,12 +188,13 @@ class MAML(Method):
         self.opt.step()
         self.steps += 1
         out = {"loss": float(loss.detach()), "target_loss": float(target.detach())}
-        if len(self.rho):
+        if self.mr is not None:
             out["kl"] = float(kl.detach())
         return out
 
-    def adapted_outputs(self, batch: Batch, steps: int | None = None) -> torch.Tensor:
-        """Raw (B, T, out) target outputs after adapting to each context (no outer graph)."""
+    def _adapted(self, batch: Batch, sizes: list[int], steps: int | None = None) -> list[torch.Tensor]:
+        """Raw (B, T, out) target outputs after adapting to the first k contexts, for each k in
+        ``sizes`` (no outer graph); with ``adapt=head`` every image is encoded once."""
         h = self.hparams
         steps = (h["inner_steps"] if h["eval_inner_steps"] is None else h["eval_inner_steps"]) \
             if steps is None else steps
@@ -209,7 +207,15 @@ class MAML(Method):
                 adapted = adapt(forward, params, cx, cy, self.labels.loss, steps, h["inner_lr"], True)
                 return forward(adapted, tx)
 
-            return vmap(one)(cx, cy, tx).detach()
+            return [vmap(one)(cx[:, :k], cy[:, :k], tx).detach() for k in sizes]
+
+    def adapted_outputs(self, batch: Batch, steps: int | None = None) -> torch.Tensor:
+        """Raw (B, T, out) target outputs after adapting to each context (no outer graph)."""
+        return self._adapted(batch, [batch.context_x.shape[1]], steps)[0]
+
+    def predict_context_sizes(self, batch: Batch, sizes: list[int]) -> list[torch.Tensor]:
+        """`predict` with the first k contexts of ``batch``, for each k in ``sizes``."""
+        return [self.labels.labels(out) for out in self._adapted(batch, sizes)]
 
     def predict(self, batch: Batch) -> torch.Tensor:
         return self.labels.labels(self.adapted_outputs(batch))

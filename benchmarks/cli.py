@@ -85,19 +85,25 @@ def _hparams(pairs: list[str] | None) -> dict:
 
 
 def cmd_run(args: argparse.Namespace) -> int:
+    from benchmarks import augmentations
     from benchmarks.progress import TrainProgress
     from benchmarks.registry import DATASETS, METHODS, methods_for
     from benchmarks.runner import Interrupted, RunConfig, run
 
-    METHODS.get(args.method)  # an unknown method is a usage error before anything happens
+    entry = METHODS.get(args.method)
     datasets = (
-        [args.dataset] if args.dataset else [d for d in DATASETS.names() if args.method in methods_for(d)]
+        [args.dataset] if args.dataset else list(entry.default_datasets)
+        or [d for d in DATASETS.names() if args.method in methods_for(d)]
     )
     if not datasets:
         raise UsageError(f"no benchmark dataset is registered for {args.method!r}")
-    for dataset in datasets:
+    flags = {f: getattr(args, f) for f in augmentations.FLAGS}
+    hparams, seeds = _hparams(args.hparam), _seeds(args.seeds)
+    for dataset in datasets:  # every usage error before the first run starts
         DATASETS.get(dataset)
-        for seed in _seeds(args.seeds):
+        augmentations.check(dataset, flags)
+    for dataset in datasets:
+        for seed in seeds:
             cfg = RunConfig(
                 args.method,
                 dataset,
@@ -108,6 +114,9 @@ def cmd_run(args: argparse.Namespace) -> int:
                 args.device,
                 args.workers,
                 args.out,
+                hparams,
+                **flags,
+                eval_dataset=args.eval_dataset,
             )
             progress = TrainProgress(f"{args.method} {dataset} seed {seed}", quiet=args.quiet)
             try:
@@ -170,7 +179,10 @@ def build_parser() -> argparse.ArgumentParser:
 
     p = sub.add_parser("run", help="train, select on val_ic, evaluate test_ic/test_cc, write records")
     p.add_argument("--method", required=True)
-    p.add_argument("--dataset", help="a benchmark dataset (default: every one the method is registered for)")
+    p.add_argument("--dataset", help="a benchmark dataset (default: the method's default ones, else "
+                   "every one it is registered for)")
+    p.add_argument("--eval-dataset", help="6D pose: evaluate the test splits of this benchmark dataset "
+                   "instead (e.g. --dataset mcms-pbr --eval-dataset mcms-occlusion)")
     p.add_argument("--preset", default="tiny", choices=("tiny", "small", "paper"))
     p.add_argument("--seeds", default="0", help="comma-separated seeds (default: 0)")
     p.add_argument("--steps", type=int, help="training steps (default: the method's)")
@@ -180,13 +192,24 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--out", default="runs", help="folder for records and checkpoints (default: runs)")
     p.add_argument("--hparam", action="append", metavar="KEY=VALUE",
                    help="override a method hyperparameter (repeatable), e.g. aggregator=ca")
-    p.add_argument("--resume", action="store_true", help="continue from the last checkpoint")
+    p.add_argument("--da", action="store_true",
+                   help="data augmentation of training images (Affine, Dropout; CropAndPad on the pose sets; "
+                        "contrast, brightness, blur on shapenet2d)")
+    p.add_argument("--ta", action="store_true",
+                   help="task augmentation: one label offset per training task, from the thesis' set")
+    p.add_argument("--mr", action="store_true",
+                   help="meta-regularisation with the thesis' beta (pascal1d 1e-4, shapenet1d/2d 1e-7)")
+    p.add_argument("--dr", action="store_true",
+                   help="domain randomisation (shapenet2d): new backgrounds for the training images every "
+                        "steps/250 steps")
+    p.add_argument("--resume", action="store_true",
+                   help="continue from the last checkpoint (a finished run is left as it is)")
     p.add_argument("--quiet", action="store_true")
     p.set_defaults(func=cmd_run)
 
     p = sub.add_parser("report", help="validate result records and write the leaderboard tables")
     p.add_argument("runs", nargs="+", help="record files or folders (searched recursively)")
-    p.add_argument("--out", default="leaderboard", help="folder for README.md, CSVs, index.html")
+    p.add_argument("--out", default="leaderboard", help="folder for README.md, CSVs, SVG plots, index.html")
     p.add_argument("--strict", action="store_true", help="exit 1 if any record was rejected")
     p.set_defaults(func=cmd_report)
     p = sub.add_parser("perf", help="run the performance suite and print a PERF.md table")

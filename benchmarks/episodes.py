@@ -11,7 +11,7 @@ from __future__ import annotations
 import os
 from collections.abc import Callable, Iterator, Sequence
 from concurrent.futures import ThreadPoolExecutor
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import cv2
 import numpy as np
@@ -23,6 +23,7 @@ from generators.errors import UsageError
 from generators.features import Image
 
 EVAL_SEED = 2**31 - 1  # the evaluation episodes' own stream, apart from every training seed
+CURVE_STREAM = 1  # spawn key of the context-size curve's episodes within EVAL_SEED
 _POOLS: dict[int, ThreadPoolExecutor] = {}
 
 
@@ -53,6 +54,7 @@ class Episode:
     context_y: np.ndarray  # (B, K, D) float32
     target_x: np.ndarray
     target_y: np.ndarray
+    rows: np.ndarray | None = None  # (B, K + T) row numbers in the split, where known
 
     def to_batch(self) -> Batch:
         return Batch(
@@ -156,7 +158,8 @@ class TaskIndex:
     def load(self, rows: np.ndarray, k: int) -> Episode:
         """Decode the (B, K+T) rows; context and target arrays are each contiguous."""
         context, target = rows[:, :k], rows[:, k:]
-        return Episode(self.images(context), self.labels[context], self.images(target), self.labels[target])
+        return Episode(self.images(context), self.labels[context], self.images(target), self.labels[target],
+                       rows)
 
 
 def step_rng(seed: int, step: int) -> np.random.Generator:
@@ -229,6 +232,34 @@ def eval_batches(index: TaskIndex, k: int, targets: int, tasks_per_batch: int) -
         ).to_batch()
 
 
+def curve_batches(index: TaskIndex, largest: int, targets: int, tasks_per_batch: int) -> Iterator[Batch]:
+    """The fixed episodes of the error against context size: every task once, with ``largest``
+    contexts and ``targets`` targets drawn from its own stream (apart from `eval_batches`). A size K
+    takes the first K contexts, so the contexts are nested and every K is scored on the same targets."""
+    for first in range(0, len(index), tasks_per_batch):
+        group = range(first, min(first + tasks_per_batch, len(index)))
+        rows = np.concatenate([
+            index.pick([task], largest, targets, np.random.default_rng(
+                np.random.SeedSequence(EVAL_SEED, spawn_key=(task, CURVE_STREAM))))
+            for task in group])
+        yield index.load(rows, largest).to_batch()
+
+
+def quaternion_product(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """Hamilton product of (..., 4) quaternions (w, x, y, z), broadcast."""
+    aw, ax, ay, az = np.moveaxis(a, -1, 0)
+    bw, bx, by, bz = np.moveaxis(b, -1, 0)
+    return np.stack([aw * bw - ax * bx - ay * by - az * bz, aw * bx + ax * bw + ay * bz - az * by,
+                     aw * by - ax * bz + ay * bw + az * bx, aw * bz + ax * by - ay * bx + az * bw], -1)
+
+
+def axis_angle_quaternion(axis: Sequence[float], angles: np.ndarray) -> np.ndarray:
+    """(..., 4) unit quaternions of rotations by ``angles`` (radians) about the unit ``axis``."""
+    axis = np.asarray(axis, np.float64) / np.linalg.norm(axis)
+    half = np.asarray(angles, np.float64)[..., None] / 2
+    return np.concatenate([np.cos(half), np.sin(half) * axis], -1)
+
+
 @dataclass(frozen=True)
 class TaskAugmentation:
     """Task augmentation: one label offset per task, drawn from a discrete set, added to its context
@@ -246,31 +277,77 @@ class TaskAugmentation:
 
 
 @dataclass(frozen=True)
+class RotationTaskAugmentation:
+    """Task augmentation of rotation labels (unit quaternions, w >= 0): per task, angles drawn from
+    two discrete sets turn every label q of the task into q_pre(a) q q_post(b), rotations by a about
+    ``pre_axis`` and by b about ``post_axis``. For ShapeNet2D, whose label is the camera-frame
+    rotation from the canonical view, these are the elevation and azimuth noise of the thesis
+    (`benchmarks.augmentations` derives the axes from the recipe's camera)."""
+
+    pre_axis: tuple[float, float, float]
+    pre_angles: tuple[float, ...]  # radians
+    post_axis: tuple[float, float, float]
+    post_angles: tuple[float, ...]
+
+    def __call__(self, episode: Episode, rng: np.random.Generator, step: int) -> None:
+        tasks = episode.context_y.shape[0]
+        a = np.asarray(self.pre_angles)[rng.integers(0, len(self.pre_angles), tasks)]
+        b = np.asarray(self.post_angles)[rng.integers(0, len(self.post_angles), tasks)]
+        pre = axis_angle_quaternion(self.pre_axis, a)[:, None]
+        post = axis_angle_quaternion(self.post_axis, b)[:, None]
+        for name in ("context_y", "target_y"):
+            q = quaternion_product(quaternion_product(pre, getattr(episode, name)), post)
+            q = np.where(q[..., :1] < 0, -q, q) / np.linalg.norm(q, axis=-1, keepdims=True)
+            setattr(episode, name, q.astype(np.float32))
+
+
+@dataclass
 class DomainRandomization:
-    """Domain randomisation: composite each sample's stored object layer (an RGBA input column,
-    e.g. shapenet2d's ``object_rgba``) onto a fresh real background, redrawn every ``every``
-    training steps (the thesis re-composites every N iterations). Turns (.., 4, H, W) inputs into
-    (.., 3, H, W); backgrounds depend on (seed, step // every, sample) only."""
+    """Domain randomisation: composite each training sample's stored object layer (an RGBA input
+    column, e.g. shapenet2d's ``object_rgba``) onto a real background, redrawn every ``every``
+    training steps (the thesis regenerates the backgrounds of all training data every N
+    iterations). Turns (.., 4, H, W) inputs into (.., 3, H, W).
+
+    Each period ``step // every`` draws a bank of ``bank`` backgrounds and a random affine map of
+    row numbers onto it, so a training image keeps one background for a whole period, whichever
+    step draws it, and gets a new one at the next (the thesis' code, likewise, assigns images of a
+    fixed background bank at random). Backgrounds depend on (seed, period, row) only; building a
+    bank costs about 2 ms per background, once per period and process."""
 
     every: int = 1
     seed: int = 0
     folder: str | None = None  # a user photo folder (e.g. SUN2012); default: scikit-image's photos
+    bank: int = 256  # a power of two: then any odd multiplier maps rows onto it evenly
+    _cache: tuple | None = field(default=None, init=False, repr=False, compare=False)
 
-    def __call__(self, episode: Episode, rng: np.random.Generator, step: int) -> None:
+    def __post_init__(self) -> None:
+        if self.bank < 1 or self.bank & (self.bank - 1):
+            raise ValueError(f"the background bank must be a power of two, got {self.bank}")
+
+    def backgrounds(self, period: int, size: tuple[int, int]) -> tuple[np.ndarray, int, int]:
+        """(bank, 3, H, W) float32 backgrounds of a period, and the map's multiplier and offset."""
         from assets.procedural.backgrounds import real_background
 
+        if self._cache is None or self._cache[:2] != (period, size):
+            streams = np.random.SeedSequence(self.seed, spawn_key=(period,)).spawn(self.bank + 1)
+            images = np.stack([real_background(np.random.default_rng(s), size, self.folder)
+                               for s in streams[1:]])
+            pick = np.random.default_rng(streams[0])
+            multiplier, offset = 2 * int(pick.integers(self.bank)) + 1, int(pick.integers(self.bank))
+            bank = images.transpose(0, 3, 1, 2).astype(np.float32) / np.float32(255.0)
+            self._cache = (period, size, bank, multiplier, offset)
+        return self._cache[2:]
+
+    def __call__(self, episode: Episode, rng: np.random.Generator, step: int) -> None:
+        if episode.rows is None:
+            raise ValueError("domain randomisation needs the episode's row numbers")
         period = step // max(1, self.every)
-        for name in ("context_x", "target_x"):
+        k = episode.context_x.shape[1]
+        for name, rows in (("context_x", episode.rows[:, :k]), ("target_x", episode.rows[:, k:])):
             layers = getattr(episode, name)
             if layers.shape[-3] != 4:
                 raise UsageError("domain randomisation needs an RGBA object-layer input column")
-            flat = layers.reshape(-1, *layers.shape[-3:])
-            out = np.empty((len(flat), 3, *flat.shape[-2:]), np.float32)
-            for i, layer in enumerate(flat):
-                stream = np.random.default_rng(np.random.SeedSequence(
-                    self.seed, spawn_key=(period, 0 if name == "context_x" else 1, i)))
-                background = real_background(stream, layer.shape[-2:], self.folder)
-                bg = background.transpose(2, 0, 1).astype(np.float32) / 255.0
-                alpha = layer[3:4]
-                out[i] = layer[:3] * alpha + bg * (1.0 - alpha)
-            setattr(episode, name, out.reshape(*layers.shape[:-3], 3, *layers.shape[-2:]))
+            bank, multiplier, offset = self.backgrounds(period, tuple(layers.shape[-2:]))
+            background = bank[(rows.astype(np.int64) * multiplier + offset) % self.bank]
+            alpha = layers[..., 3:4, :, :]
+            setattr(episode, name, layers[..., :3, :, :] * alpha + background * (1.0 - alpha))

@@ -33,6 +33,10 @@ class BenchmarkDataset:
     targets: int = 15  # target samples per task
     tasks_per_batch: int = 10
     seed: int = 0  # the dataset seed behind the pinned fingerprints
+    kind: str = "regression"  # regression (image -> label, `benchmarks.episodes`) | pose (`pose_episodes`)
+    points: int = 256  # pose: seed points sampled per image
+    input_size: tuple[int, int] | None = None  # pose: (W, H) the RGB input is resized to (None: as stored)
+    images_per_task: int = 12  # pose: images drawn per object in a training batch (thesis: 12)
 
 
 @dataclass(frozen=True)
@@ -43,6 +47,8 @@ class MethodEntry:
     defaults: dict[str, dict[str, Any]] = field(default_factory=dict)  # dataset -> hyperparameters
     smoke: dict[str, Any] = field(default_factory=dict)  # hyperparameters of the few-step test
     steps: int = 1000  # default training steps
+    preset_steps: dict[str, int] = field(default_factory=dict)  # preset -> steps, where not `steps`
+    default_datasets: tuple[str, ...] = ()  # what `mvbench run` trains on without --dataset (empty: all)
 
 
 DATASETS: Registry[BenchmarkDataset] = Registry("benchmark dataset")
@@ -68,7 +74,21 @@ DATASETS.register("pascal1d", BenchmarkDataset(
     "pascal1d", "pascal1d", inputs=("image",), label="azimuth_norm", label_kind="vector",
     metrics=("mse",), headline="mse",
     fingerprints={"tiny": "525d2b78dcf3b0b7731d65e547b648c7d0575fc1c48d5746e9b6298eb395409f"}))
-# MCMS, Letters, Bottles and the object-discovery sets register here as their recipes land.
+# The 6D-pose benchmarks (chapter 4) on MCMS: a task is one queried object; 2-8 of its 12 images of a
+# training batch are the context (Sec. 4.5.3), evaluation uses 4. The thesis samples 18 objects per
+# iteration; 4 here, for a CPU (see benchmarks/PERF.md).
+POSE_METRICS = ("add", "add_s", "add_or_add_s", "add_acc_0.1", "add_s_acc_0.1", "add_or_add_s_acc_0.1")
+_MCMS_TINY = {"occlusion": "469777dc685276f7783ba4556aff3e24da568adc1e8f54a5ab04b8c0b9ab864d",
+              "pbr": "cbff4efc59a42409fcc2b9a03aad1ac7fe3bb3017de3d51026144187319b9e75",
+              "toy": "98ec3ec66311620c6c88740f523e79728458709a6128a0d385813f7eaeff04a3"}
+for _variant, _config in (("occlusion", {"occlusion": 0.2}), ("pbr", {"variant": "pbr"}),
+                          ("toy", {"variant": "toy"})):
+    DATASETS.register(f"mcms-{_variant}", BenchmarkDataset(
+        f"mcms-{_variant}", "mcms", inputs=("image", "depth"), label="R", label_kind="vector",
+        metrics=POSE_METRICS, headline="add_or_add_s_acc_0.1", config=_config, kind="pose",
+        context_range=(2, 8), eval_context=4, tasks_per_batch=4, input_size=(128, 96),
+        fingerprints={"tiny": _MCMS_TINY[_variant]}))
+# Letters, Bottles and the object-discovery sets register here as their recipes land.
 METHODS.register("context-mean", MethodEntry(
     "context-mean", "baselines.context_mean:ContextMean", datasets=("*",), steps=1))
 IMAGE_REGRESSION = ("distractor", "shapenet1d", "shapenet2d", "pascal1d")
@@ -90,5 +110,22 @@ METHODS.register("maml", MethodEntry(
     steps=500))
 
 
+POSE = ("mcms-occlusion", "mcms-pbr", "mcms-toy")
+# On a CPU the three pose methods share 64-wide layers (the thesis' Table 4.7 has 128: --hparam
+# hidden=128), so that they differ in the decoder only. Steps: tiny is a quick look (the demo), small
+# trains in about 30 minutes on 2 cores (benchmarks/PERF.md).
+_POSE_DEFAULTS = {"hidden": 64}
+_POSE_SMOKE = {"hidden": 16, "feature_dim": 8, "width": 4, "point_width": 8, "kp_points": 8}
+_POSE_STEPS = {"tiny": 60, "small": 2000}
+for _name, _ref, _extra in (("gaml", "baselines.gaml.method:GAML", {}),
+                            ("vanilla-ml", "baselines.gaml.method:GAML", {"decoder": "vanilla-ml"}),
+                            ("ffb6d-lite", "baselines.gaml.method:FFB6DLite", {})):
+    METHODS.register(_name, MethodEntry(
+        _name, _ref, datasets=POSE, defaults=dict.fromkeys(POSE, {**_POSE_DEFAULTS, **_extra}),
+        smoke=_POSE_SMOKE, steps=20_000, preset_steps=_POSE_STEPS, default_datasets=POSE[:1]))
+
+
 def methods_for(dataset: str) -> list[str]:
-    return [m for m in METHODS.names() if {"*", dataset} & set(METHODS.get(m).datasets)]
+    """The methods registered for ``dataset``; "*" stands for every regression dataset."""
+    names = {dataset} | ({"*"} if DATASETS.get(dataset).kind == "regression" else set())
+    return [m for m in METHODS.names() if names & set(METHODS.get(m).datasets)]

@@ -3,8 +3,13 @@
 One run is (method, dataset, preset, seed). The checkpoint folder holds ``last.pt`` (written on
 Ctrl-C / SIGTERM and at the end) and ``best.pt`` (the best validation score so far); ``--resume``
 continues from ``last.pt`` and, because every training batch is a function of (seed, step) and the
-torch RNG state is saved, ends with the same result as an uninterrupted run on the CPU. Test
-splits are never used for selection.
+torch RNG state is saved, ends with the same result as an uninterrupted run on the CPU; resuming a
+run whose record exists returns at once. Test splits are never used for selection.
+
+The augmentation flags (``da``, ``ta``, ``mr``, ``dr``; `benchmarks.augmentations`) change the
+training batches or the method's hyperparameters only. After the test metrics, the record gets the
+error against context size and, for methods with task representations, their clustering by
+category (`benchmarks.analyses`).
 """
 
 from __future__ import annotations
@@ -19,20 +24,22 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-import numpy as np
 import torch
 
-from baselines.api import Method, TaskSpec
-from benchmarks import environment
-from benchmarks.episodes import TaskIndex, TrainEpisodes, eval_batches, train_loader
-from benchmarks.metrics import HIGHER_IS_BETTER, METRICS
+from baselines.api import Method
+from benchmarks import augmentations, environment
+from benchmarks.episodes import train_loader
+from benchmarks.labels import run_label
+from benchmarks.pose_task import PoseTask
 from benchmarks.registry import DATASETS, METHODS, BenchmarkDataset, methods_for
+from benchmarks.regression_task import EVAL_SPLITS, TEST_SPLITS, RegressionTask, evaluate, score
 from generators.dataset import Dataset, open_dataset
 from generators.errors import UsageError
 from generators.registry import resolve
-from leaderboard.records import SCHEMA_VERSION, ResultRecord, write_record
+from leaderboard.records import SCHEMA_VERSION, RecordError, ResultRecord, load_record, write_record
 
-EVAL_SPLITS = ("val_ic", "test_ic", "test_cc")
+__all__ = ["EVAL_SPLITS", "TEST_SPLITS", "Interrupted", "RunConfig", "ensure_dataset", "evaluate", "run",
+           "score"]
 
 
 class Interrupted(Exception):
@@ -45,17 +52,27 @@ class RunConfig:
     dataset: str
     preset: str = "tiny"
     seed: int = 0
-    steps: int | None = None  # default: the method's
+    steps: int | None = None  # default: the method's (for this preset)
     eval_every: int | None = None  # default: steps // 10
     device: str = "auto"
     workers: int = 0
     out: str = "runs"
     hparams: dict[str, Any] = field(default_factory=dict)
+    da: bool = False  # data augmentation
+    ta: bool = False  # task augmentation
+    mr: bool = False  # meta-regularisation (the dataset's beta)
+    dr: bool = False  # domain randomisation
+    eval_dataset: str | None = None  # 6D pose: test on another benchmark dataset's test splits
+
+    def flags(self) -> dict[str, bool]:
+        return {f: bool(getattr(self, f)) for f in augmentations.FLAGS}
 
     def run_dir(self) -> Path:
-        """``out/<method>[,key=value...]/<dataset>-<preset>``: variants never share files."""
+        """``out/<method>[,key=value...][+flag...]/<dataset>-<preset>``: variants never share files."""
         variant = "".join(f",{k}={v}" for k, v in sorted(self.hparams.items()))
-        return Path(self.out) / f"{self.method}{variant}" / f"{self.dataset}-{self.preset}"
+        variant += "".join(f"+{f}" for f, on in self.flags().items() if on)
+        data = self.dataset + (f"-on-{self.eval_dataset}" if self.eval_dataset else "")
+        return Path(self.out) / f"{self.method}{variant}" / f"{data}-{self.preset}"
 
     def record_path(self) -> Path:
         return self.run_dir() / f"seed-{self.seed}.json"
@@ -90,25 +107,6 @@ def ensure_dataset(bench: BenchmarkDataset, preset: str, log=print) -> Dataset:
     return dataset
 
 
-def score(bench: BenchmarkDataset, pred: np.ndarray, target: np.ndarray) -> dict[str, float]:
-    """Every metric of the dataset over all target samples (arrays of shape (N, D))."""
-    out = {}
-    for name in bench.metrics:
-        value = np.asarray(METRICS.get(name)(pred, target), dtype=np.float64)
-        out[name] = float(value.mean())
-    return out
-
-
-def evaluate(method: Method, bench: BenchmarkDataset, index: TaskIndex, device: str) -> dict[str, float]:
-    preds, targets = [], []
-    with torch.no_grad():
-        for batch in eval_batches(index, bench.eval_context, bench.targets, bench.tasks_per_batch):
-            batch = batch.to(device)
-            preds.append(method.predict(batch).reshape(-1, batch.target_y.shape[-1]).cpu().numpy())
-            targets.append(batch.target_y.reshape(-1, batch.target_y.shape[-1]).cpu().numpy())
-    return score(bench, np.concatenate(preds), np.concatenate(targets))
-
-
 def _better(new: float, old: float | None, higher: bool) -> bool:
     return old is None or (new > old if higher else new < old)
 
@@ -140,7 +138,7 @@ def run(cfg: RunConfig, resume: bool = False, log=print, progress=None) -> Path:
     entry = METHODS.get(cfg.method)
     if cfg.method not in methods_for(cfg.dataset):
         raise UsageError(f"method {cfg.method!r} is not registered for dataset {cfg.dataset!r}")
-    steps = entry.steps if cfg.steps is None else cfg.steps
+    steps = entry.preset_steps.get(cfg.preset, entry.steps) if cfg.steps is None else cfg.steps
     if steps < 1:
         raise UsageError(f"--steps must be at least 1, got {steps}")
     eval_every = cfg.eval_every or max(1, steps // 10)
@@ -148,22 +146,46 @@ def run(cfg: RunConfig, resume: bool = False, log=print, progress=None) -> Path:
     ckpt_dir = cfg.checkpoint_dir()
     if cfg.record_path().exists() and not resume:
         raise UsageError(f"{cfg.record_path()} exists; delete it or pass --resume")
-    hparams = {**entry.defaults.get(cfg.dataset, {}), **cfg.hparams}
+    method_class = resolve(entry.ref)
+    flags = cfg.flags()
+    if bench.kind == "pose":
+        augmentations.check(cfg.dataset, flags)  # none apply: any flag is a usage error
+        aug = augmentations.Plan(bench.inputs, (), {}, {})
+    else:
+        aug = augmentations.plan(cfg.dataset, bench.inputs, flags, cfg.seed, steps, method_class.defaults,
+                                 cfg.hparams)
+    eval_bench = DATASETS.get(cfg.eval_dataset) if cfg.eval_dataset else None
+    if eval_bench is not None and (bench.kind != "pose" or eval_bench.kind != "pose"):
+        raise UsageError("--eval-dataset takes a 6D-pose dataset, for a run on one (e.g. mcms-pbr -> "
+                         "mcms-occlusion)")
+    if cfg.record_path().exists():  # and resume: a finished run is done
+        try:
+            done = load_record(cfg.record_path())
+        except RecordError as exc:
+            raise UsageError(f"{cfg.record_path()}: {exc}; delete it to run again") from exc
+        if done.steps != steps:
+            raise UsageError(f"{cfg.record_path()} is a run of {done.steps} steps, not {steps}; "
+                             "delete it to run again")
+        log(f"{cfg.record_path()} exists; nothing to resume")
+        return cfg.record_path()
+    defaults = {**method_class.defaults, **entry.defaults.get(cfg.dataset, {})}
+    hparams = {**entry.defaults.get(cfg.dataset, {}), **cfg.hparams, **aug.hparams}
 
     dataset = ensure_dataset(bench, cfg.preset, log)
-    indexes = {s: TaskIndex(dataset, s, bench.inputs, bench.label, bench.task_key)
-               for s in ("train", *EVAL_SPLITS) if s in dataset.splits}
-    if "train" not in indexes or "val_ic" not in indexes:
-        raise UsageError(f"{dataset.card.name} needs train and val_ic splits")
-    sample = indexes["train"].images(indexes["train"].tasks[0][:1])[0]
-    spec = TaskSpec(tuple(sample.shape), indexes["train"].labels.shape[1], bench.label_kind,
-                    bench.label_period)
+    eval_data = ensure_dataset(eval_bench, cfg.preset, log) if eval_bench is not None else None
+    if bench.kind == "pose":
+        task: PoseTask | RegressionTask = PoseTask(bench, dataset, eval_data)
+    else:
+        task = RegressionTask(bench, dataset, aug)
+    log(f"{dataset.card.name}: " + ", ".join(f"{s} {dataset.num_rows(s)}" for s in dataset.splits)
+        + " samples")
+    spec = task.spec
     torch.manual_seed(cfg.seed)
     try:
-        method: Method = resolve(entry.ref)(spec, hparams, cfg.seed, device)
+        method: Method = method_class(spec, hparams, cfg.seed, device)
     except ValueError as exc:  # an unknown or invalid hyperparameter
         raise UsageError(f"{cfg.method}: {exc}") from exc
-    higher = HIGHER_IS_BETTER[bench.headline]
+    higher = task.metric_info()[bench.headline]["higher_is_better"]
 
     state: dict[str, Any] = {"step": 0, "best_score": None, "best_step": None, "train_seconds": 0.0}
     last, best = ckpt_dir / "last.pt", ckpt_dir / "best.pt"
@@ -178,8 +200,7 @@ def run(cfg: RunConfig, resume: bool = False, log=print, progress=None) -> Path:
     def checkpoint() -> None:
         _save(last, {"method": method.state_dict(), "torch_rng": torch.get_rng_state(), "state": state})
 
-    episodes = TrainEpisodes(indexes["train"], cfg.seed, steps, bench.tasks_per_batch, bench.context_range,
-                             bench.targets, start=state["step"])
+    episodes = task.train_episodes(cfg.seed, steps, state["step"])
     started = time.perf_counter() - state["train_seconds"]
     if progress is not None:
         progress.start(steps, state["step"])
@@ -191,7 +212,7 @@ def run(cfg: RunConfig, resume: bool = False, log=print, progress=None) -> Path:
                 if progress is not None:
                     progress.advance(losses)
                 if state["step"] % eval_every == 0 or state["step"] == steps:
-                    value = evaluate(method, bench, indexes["val_ic"], device)[bench.headline]
+                    value = task.evaluate(method, "val_ic", device)[bench.headline]
                     if _better(value, state["best_score"], higher):
                         state["best_score"], state["best_step"] = value, state["step"]
                         _save(best, {"method": method.state_dict()})
@@ -208,7 +229,12 @@ def run(cfg: RunConfig, resume: bool = False, log=print, progress=None) -> Path:
 
     method.load_state_dict(torch.load(best, weights_only=True)["method"])
     eval_start = time.perf_counter()
-    metrics = {s: evaluate(method, bench, indexes[s], device) for s in EVAL_SPLITS if s in indexes}
+    metrics = {s: task.evaluate(method, s, device) for s in task.eval_splits}
+    extras = task.extras(method, device)
+    metric_info = task.metric_info() | task.extra_metric_info(extras)
+    if eval_data is not None:
+        extras["eval_dataset"] = {"dataset": cfg.eval_dataset, "fingerprint": eval_data.card.fingerprint}
+    flags_on = [f for f, on in cfg.flags().items() if on]
     record = {
         "schema_version": SCHEMA_VERSION,
         "method": cfg.method, "method_version": type(method).version,
@@ -216,15 +242,17 @@ def run(cfg: RunConfig, resume: bool = False, log=print, progress=None) -> Path:
         "recipe_version": dataset.card.recipe_version, "variant": dataset.card.config.get("variant"),
         "preset": cfg.preset, "fingerprint": dataset.card.fingerprint,
         "seed": cfg.seed, "config": {**method.hparams, "steps": steps, "eval_every": eval_every,
-                                     "best_step": state["best_step"]},
-        "steps": steps, "metrics": metrics, "headline": bench.headline,
-        "metric_info": {m: {"higher_is_better": HIGHER_IS_BETTER[m], "label": m} for m in bench.metrics},
+                                     "best_step": state["best_step"], **aug.config},
+        "steps": steps, "metrics": metrics, "headline": bench.headline, "metric_info": metric_info,
         "train_seconds": round(state["train_seconds"], 3),
         "eval_seconds": round(time.perf_counter() - eval_start, 3),
         "device": environment.device_name(device), "hardware": environment.machine(),
         "software": environment.versions(), "git_commit": environment.git_commit(),
         "date": datetime.datetime.now(datetime.UTC).isoformat(timespec="seconds"),
         "created_by": f"mvsuite {environment.versions().get('mvsuite', '?')}",
+        "label": run_label(cfg.method, method_class.describe, method.hparams, defaults, cfg.hparams,
+                           flags_on),
+        **extras,
     }
     cfg.record_path().parent.mkdir(parents=True, exist_ok=True)
     write_record(ResultRecord(**record), cfg.record_path())

@@ -1,5 +1,9 @@
 """The published report: ``README.md`` with the tables, a CSV per table beside it, ``index.html``.
 
+Under each dataset's table, where records carry them: the error against context size (a table and
+an SVG plot beside it, `leaderboard.curves`) and the clustering scores of the task representations
+(`leaderboard.tables.build_clustering_tables`).
+
 Output is a pure function of the records (no dates, no paths of the machine that built it), so
 rebuilding from the same records gives the same bytes, and every file is written atomically.
 """
@@ -11,9 +15,25 @@ import re
 from collections.abc import Iterable
 from pathlib import Path
 
+from leaderboard.curves import (
+    CurveSet,
+    build_curves,
+    html_curve_table,
+    markdown_curve_table,
+    svg_name,
+    svg_plot,
+)
 from leaderboard.files import write_atomic
 from leaderboard.records import ResultRecord
-from leaderboard.tables import EVAL_SPLITS, Table, build_tables, csv_text, markdown_escape, markdown_table
+from leaderboard.tables import (
+    EVAL_SPLITS,
+    Table,
+    build_clustering_tables,
+    build_tables,
+    csv_text,
+    markdown_escape,
+    markdown_table,
+)
 
 _SAFE_NAME = re.compile(r"[A-Za-z0-9][A-Za-z0-9._+-]*")
 FINGERPRINT_PREFIX = 12
@@ -21,6 +41,35 @@ FINGERPRINT_PREFIX = 12
 LEGEND = ("Mean ± sample standard deviation (n − 1) over seeds; n is the number of seeds; the best mean "
           "of each column is in bold (↑ higher is better, ↓ lower is better). IC: `test_ic`, unseen "
           "objects of the training categories; CC: `test_cc`, unseen categories.")
+CURVE_NOTE = ("Mean over seeds of each run's headline metric with K context samples (nested contexts, the "
+              "same targets for every K); n is the number of seeds.")
+CLUSTER_NOTE = ("k-means (k = number of categories) on the task representations of every test task; ARI and "
+                "MI compare the clusters with the categories, SS, CHI and DBI score the clustering itself.")
+
+
+def _by_table(items: Iterable, key) -> dict[tuple[str, str], list]:
+    out: dict[tuple[str, str], list] = {}
+    for item in items:
+        out.setdefault(key(item), []).append(item)
+    return out
+
+
+def _extras(records: list[ResultRecord]) -> tuple[dict, dict]:
+    """Curve sets and clustering tables by (dataset, preset)."""
+    curves = _by_table(build_curves(records), lambda c: (c.dataset, c.preset))
+    clusters = _by_table(build_clustering_tables(records), lambda t: (t.dataset, t.preset))
+    return curves, clusters
+
+
+def _markdown_extras(curves: list[CurveSet], clusters: list[Table]) -> list[str]:
+    lines = []
+    for cs in curves:
+        title = markdown_escape(cs.title)
+        lines += ["", f"### {title}", "", f"![{title}]({svg_name(cs)})", "", markdown_curve_table(cs), "",
+                  CURVE_NOTE]
+    for table in clusters:
+        lines += ["", "### Task representations by category", "", markdown_table(table), "", CLUSTER_NOTE]
+    return lines
 
 
 def csv_name(table: Table) -> str:
@@ -51,7 +100,8 @@ def _provenance(table: Table) -> list[tuple[str, str]]:
             ("headline", headline)]
 
 
-def readme_text(tables: list[Table]) -> str:
+def readme_text(tables: list[Table], curves: dict | None = None, clusters: dict | None = None) -> str:
+    curves, clusters = curves or {}, clusters or {}
     lines = ["# mvsuite leaderboard", "",
              "Built by `mvbench report` from result records; edit the records, not this file.", "", LEGEND]
     if not tables:
@@ -61,6 +111,8 @@ def readme_text(tables: list[Table]) -> str:
                            else f"{what} {markdown_escape(value)}" for what, value in _provenance(table))
         lines += ["", f"## {markdown_escape(table.dataset)} · {markdown_escape(table.preset)}", "",
                   f"{facts} · [CSV]({csv_name(table)})", "", markdown_table(table), "", _summary(table)]
+        key = (table.dataset, table.preset)
+        lines += _markdown_extras(curves.get(key, []), clusters.get(key, []))
     total = sum(t.n_records for t in tables)
     lines += ["", "---", "", f"{_plural(total, 'record')} in {_plural(len(tables), 'table')}."]
     return "\n".join(lines) + "\n"
@@ -72,17 +124,17 @@ def _e(text: object) -> str:
 
 def _html_table(table: Table) -> list[str]:
     out = ["<table>", "<thead>", "<tr><th rowspan=\"2\">Method</th><th rowspan=\"2\">n</th>"]
-    for split, short in EVAL_SPLITS.items():
+    for split in dict.fromkeys(c.split for c in table.columns):
         span = sum(1 for c in table.columns if c.split == split)
-        if span:
-            out[-1] += f"<th colspan=\"{span}\" title=\"{_e(split)}\">{_e(short)}</th>"
+        short = EVAL_SPLITS.get(split, "task representations")
+        out[-1] += f"<th colspan=\"{span}\" title=\"{_e(split)}\">{_e(short)}</th>"
     out[-1] += "</tr>"
     out.append("<tr>" + "".join(f"<th>{_e(c.label)} {'↑' if c.higher_is_better else '↓'}</th>"
                                 for c in table.columns) + "</tr>")
     out += ["</thead>", "<tbody>"]
     best = [table.best(j) for j in range(len(table.columns))]
     for i, row in enumerate(table.rows):
-        cells = [f"<th scope=\"row\" title=\"version {_e(row.method_version)}\">{_e(row.method)}</th>",
+        cells = [f"<th scope=\"row\" title=\"version {_e(row.method_version)}\">{_e(row.name)}</th>",
                  f"<td>{row.n}</td>"]
         for j in range(len(table.columns)):
             text = _e(table.cell_text(i, j))
@@ -99,7 +151,19 @@ _STYLE = ("body{font-family:system-ui,sans-serif;max-width:72rem;margin:2rem aut
           "code{font-size:.9em}")
 
 
-def html_page(tables: list[Table]) -> str:
+def _html_extras(curves: list[CurveSet], clusters: list[Table]) -> list[str]:
+    out = []
+    for cs in curves:
+        out += [f"<h3>{_e(cs.title)}</h3>", f"<img src=\"{_e(svg_name(cs))}\" alt=\"{_e(cs.title)}\">",
+                *html_curve_table(cs), f"<p>{_e(CURVE_NOTE)}</p>"]
+    for table in clusters:
+        out += ["<h3>Task representations by category</h3>", *_html_table(table),
+                f"<p>{_e(CLUSTER_NOTE)}</p>"]
+    return out
+
+
+def html_page(tables: list[Table], curves: dict | None = None, clusters: dict | None = None) -> str:
+    curves, clusters = curves or {}, clusters or {}
     legend = _e(LEGEND)
     for split in EVAL_SPLITS:
         legend = legend.replace(f"`{split}`", f"<code>{split}</code>")
@@ -115,7 +179,9 @@ def html_page(tables: list[Table]) -> str:
         name = csv_name(table)
         out += ["<section>", f"<h2>{_e(table.dataset)} · {_e(table.preset)}</h2>",
                 f"<p>{facts} · <a href=\"{_e(name)}\">CSV</a></p>", *_html_table(table),
-                f"<p>{_e(_summary(table))}</p>", "</section>"]
+                f"<p>{_e(_summary(table))}</p>",
+                *_html_extras(curves.get((table.dataset, table.preset), []),
+                              clusters.get((table.dataset, table.preset), [])), "</section>"]
     total = sum(t.n_records for t in tables)
     out += [f"<footer><p>{_plural(total, 'record')} in {_plural(len(tables), 'table')}.</p></footer>",
             "</body>", "</html>"]
@@ -123,20 +189,28 @@ def html_page(tables: list[Table]) -> str:
 
 
 def write_report(records: Iterable[ResultRecord], out_dir: str | Path) -> list[str]:
-    """Write README.md, one ``<dataset>-<preset>.csv`` per table and index.html; returns their paths.
+    """Write README.md, one ``<dataset>-<preset>.csv`` per table, one ``<dataset>-<preset>-<curve>.svg``
+    per curve set and index.html; returns their paths.
 
     Every file's content is built before the first is written, and each is written atomically.
     Files of tables that no longer exist are left alone.
     """
+    records = list(records)
     tables = build_tables(records)
+    curves, clusters = _extras(records)
     out = Path(out_dir)
-    files: dict[str, str] = {"README.md": readme_text(tables)}
+    files: dict[str, str] = {"README.md": readme_text(tables, curves, clusters)}
     for table in tables:
         name = csv_name(table)
         if name in files:
             raise ValueError(f"two tables would both be written to {name}")
         files[name] = csv_text(table)
-    files["index.html"] = html_page(tables)
+    for cs in (c for group in curves.values() for c in group):
+        name = svg_name(cs)
+        if not _SAFE_NAME.fullmatch(name) or name in files:
+            raise ValueError(f"cannot write the plot {name!r}")
+        files[name] = svg_plot(cs)
+    files["index.html"] = html_page(tables, curves, clusters)
     out.mkdir(parents=True, exist_ok=True)
     written = []
     for name, text in files.items():

@@ -5,6 +5,15 @@ hyperparameters, the code (method version, package versions, git commit) and the
 table cell can be traced to the data and code behind it. Reading is strict: a missing or unknown
 field, or a value of the wrong type, is a :class:`RecordError` with a one-line reason.
 
+Five fields are optional, added after the first records were written (records without them read
+as before, and a record leaves a field out of its JSON when it has no value): ``label``, the table
+row's name (the method and its variant, e.g. ``cnp (max, FCL) + DA``); ``curves``, metrics against
+a quantity (``context_size``: the headline metric for each context size K, per test split); and
+``clustering``, the clustering scores of the method's task representations (thesis Table 3.11);
+``per_category``, the metrics per category of each test split (the 6D-pose tables 4.3 and 4.4);
+``eval_dataset``, the benchmark dataset (and its fingerprint) the test splits came from when it is
+not the training one (train on PBR-MCMS, test on Occlusion-MCMS: Table 4.6).
+
 Metric values may be NaN or infinite (a diverged run is still worth recording); they are written as
 Python's ``NaN``/``Infinity`` JSON tokens and read back, and :func:`leaderboard.validate.validate`
 rejects such records from the tables.
@@ -17,7 +26,7 @@ import json
 import math
 import re
 from collections.abc import Callable, Iterable
-from dataclasses import dataclass, fields
+from dataclasses import MISSING, dataclass, field, fields
 from pathlib import Path
 from typing import Any
 
@@ -59,6 +68,12 @@ class ResultRecord:
     git_commit: str | None
     date: str  # ISO 8601
     created_by: str
+    # optional (see the module docstring)
+    label: str | None = None
+    curves: dict[str, dict[str, Any]] = field(default_factory=dict)  # name -> {"metric", "x", "splits"}
+    clustering: dict[str, Any] | None = None  # {"splits", "tasks", "categories", "scores"}
+    per_category: dict[str, dict[str, dict[str, float]]] = field(default_factory=dict)  # split.cat.metric
+    eval_dataset: dict[str, str] | None = None  # {"dataset", "fingerprint"} of the test splits' dataset
 
     def __post_init__(self) -> None:
         for f in fields(self):
@@ -74,10 +89,25 @@ class ResultRecord:
             undescribed = sorted(set(values) - described)
             if undescribed:
                 raise RecordError(f"metrics.{split}: {', '.join(undescribed)} not in metric_info")
+        for name, curve in self.curves.items():
+            if curve["metric"] not in described:
+                raise RecordError(f"curves.{name}: metric {curve['metric']!r} not in metric_info")
+        for split, categories in self.per_category.items():
+            for category, values in categories.items():
+                undescribed = sorted(set(values) - described)
+                if undescribed:
+                    raise RecordError(f"per_category.{split}.{category}: {', '.join(undescribed)} "
+                                      "not in metric_info")
+        if self.clustering is not None:
+            undescribed = sorted(set(self.clustering["scores"]) - described)
+            if undescribed:
+                raise RecordError(f"clustering.scores: {', '.join(undescribed)} not in metric_info")
 
     def to_json(self) -> str:
-        """The record as JSON: fields in schema order, nested keys sorted, newline at the end."""
-        data = {f.name: _sort_keys(getattr(self, f.name)) for f in fields(self)}
+        """The record as JSON: fields in schema order (optional ones only when they hold a value),
+        nested keys sorted, newline at the end."""
+        data = {f.name: _sort_keys(getattr(self, f.name)) for f in fields(self)
+                if f.name not in OPTIONAL or getattr(self, f.name) != _default(f)}
         return json.dumps(data, indent=2) + "\n"
 
     @classmethod
@@ -97,7 +127,7 @@ class ResultRecord:
             raise RecordError(f"schema_version {version!r} is not supported "
                               f"(this version reads {SCHEMA_VERSION})")
         names = [f.name for f in fields(cls)]
-        missing = [n for n in names if n not in data]
+        missing = [n for n in names if n not in data and n not in OPTIONAL]
         if missing:
             raise RecordError(f"missing field{'s' if len(missing) > 1 else ''}: {', '.join(missing)}")
         unknown = sorted(set(data) - set(names))
@@ -255,6 +285,82 @@ def _software(name: str, value: Any) -> dict[str, str]:
     return {_str(name, k): _str(f"{name}.{k}", v) for k, v in _object(name, value).items()}
 
 
+def _optional_name(name: str, value: Any) -> str | None:
+    return None if value is None else _name(name, value)
+
+
+def _keys(where: str, value: dict, expected: set[str]) -> None:
+    if set(value) != expected:
+        raise RecordError(f"field {where!r}: expected exactly the keys {', '.join(sorted(expected))}; "
+                          f"got {', '.join(sorted(value)) or 'none'}")
+
+
+def _split_name(where: str, value: Any) -> str:
+    if value not in SPLITS:
+        raise RecordError(f"field {where!r}: unknown split {value!r} (expected one of {', '.join(SPLITS)})")
+    return value
+
+
+def _list(where: str, value: Any) -> list:
+    if not isinstance(value, list | tuple):
+        raise _wrong(where, "a list", value)
+    return list(value)
+
+
+def _curves(name: str, value: Any) -> dict[str, dict[str, Any]]:
+    out = {}
+    for curve, spec in _object(name, value).items():
+        where = f"{name}.{curve}"
+        _name(name, curve)
+        spec = _object(where, spec)
+        _keys(where, spec, {"metric", "x", "splits"})
+        x = [_int(f"{where}.x", v) for v in _list(f"{where}.x", spec["x"])]
+        if not x or any(b <= a for a, b in zip(x, x[1:], strict=False)):
+            raise RecordError(f"field {where + '.x'!r}: must be a non-empty, increasing list of integers")
+        splits = {}
+        for split, values in _object(f"{where}.splits", spec["splits"]).items():
+            at = f"{where}.splits.{_split_name(f'{where}.splits', split)}"
+            values = [_number(at, v) for v in _list(at, values)]
+            if len(values) != len(x):
+                raise RecordError(f"field {at!r}: {len(values)} values for {len(x)} points of x")
+            splits[split] = values
+        out[curve] = {"metric": _name(f"{where}.metric", spec["metric"]), "x": x, "splits": splits}
+    return out
+
+
+def _clustering(name: str, value: Any) -> dict[str, Any] | None:
+    if value is None:
+        return None
+    value = _object(name, value)
+    _keys(name, value, {"splits", "tasks", "categories", "scores"})
+    splits = [_split_name(f"{name}.splits", _str(f"{name}.splits", s)) for s in _list(f"{name}.splits",
+                                                                                     value["splits"])]
+    scores = {_name(f"{name}.scores", k): _number(f"{name}.scores.{k}", v)
+              for k, v in _object(f"{name}.scores", value["scores"]).items()}
+    return {"splits": splits, "tasks": _int(f"{name}.tasks", value["tasks"]),
+            "categories": _int(f"{name}.categories", value["categories"]), "scores": scores}
+
+
+def _per_category(name: str, value: Any) -> dict[str, dict[str, dict[str, float]]]:
+    out = {}
+    for split, categories in _object(name, value).items():
+        where = f"{name}.{_split_name(name, split)}"
+        out[split] = {
+            _name(where, c): {_name(f"{where}.{c}", m): _number(f"{where}.{c}.{m}", v)
+                              for m, v in _object(f"{where}.{c}", values).items()}
+            for c, values in _object(where, categories).items()}
+    return out
+
+
+def _eval_dataset(name: str, value: Any) -> dict[str, str] | None:
+    if value is None:
+        return None
+    value = _object(name, value)
+    _keys(name, value, {"dataset", "fingerprint"})
+    return {"dataset": _name(f"{name}.dataset", value["dataset"]),
+            "fingerprint": _fingerprint(f"{name}.fingerprint", value["fingerprint"])}
+
+
 _CHECKS: dict[str, Callable[[str, Any], Any]] = {
     "schema_version": _int, "method": _name, "method_version": _name, "dataset": _name,
     "recipe": _name, "recipe_version": _name, "variant": _optional_str, "preset": _name,
@@ -262,7 +368,14 @@ _CHECKS: dict[str, Callable[[str, Any], Any]] = {
     "headline": _name, "metric_info": _metric_info, "train_seconds": _seconds,
     "eval_seconds": _seconds, "device": _str, "hardware": _str, "software": _software,
     "git_commit": _optional_str, "date": _date, "created_by": _str,
+    "label": _optional_name, "curves": _curves, "clustering": _clustering,
+    "per_category": _per_category, "eval_dataset": _eval_dataset,
 }
+OPTIONAL = ("label", "curves", "clustering", "per_category", "eval_dataset")
+
+
+def _default(f) -> Any:
+    return f.default_factory() if f.default_factory is not MISSING else f.default
 
 
 def _sort_keys(value: Any) -> Any:

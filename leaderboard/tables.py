@@ -1,6 +1,7 @@
 """Leaderboard tables in the thesis' shape, built from accepted result records.
 
-One table per (dataset, preset); methods as rows; for each evaluation split present (``test_ic``
+One table per (dataset, preset); a row per method variant (a record's ``label``, e.g.
+``cnp (max, FCL) + DA``, or else its method); for each evaluation split present (``test_ic``
 as IC, ``test_cc`` as CC) the headline metric and then every other metric that all the table's
 records with that split report. A cell is the mean ± sample standard deviation (n − 1) over seeds,
 with ± 0.00 for a single seed; the best mean of each column is bold. Numbers in a column share one
@@ -20,6 +21,8 @@ from leaderboard.records import ResultRecord
 
 EVAL_SPLITS = {"test_ic": "IC", "test_cc": "CC"}  # table order; val_ic is for selection only
 MISSING = "—"
+CLUSTERING = "clustering"  # the columns of a clustering table take the records' clustering scores
+CLUSTER_ORDER = ("cluster_ari", "mutual_info", "silhouette", "calinski_harabasz", "davies_bouldin")
 
 
 @dataclass(frozen=True)
@@ -31,7 +34,9 @@ class Column:
 
     @property
     def heading(self) -> str:
-        return f"{EVAL_SPLITS[self.split]} {self.label} {'↑' if self.higher_is_better else '↓'}"
+        arrow = "↑" if self.higher_is_better else "↓"
+        split = EVAL_SPLITS.get(self.split)
+        return f"{split} {self.label} {arrow}" if split else f"{self.label} {arrow}"
 
 
 @dataclass(frozen=True)
@@ -47,10 +52,16 @@ class Row:
     method_version: str
     seeds: tuple[int, ...]
     cells: tuple[Cell | None, ...]  # one per column; None where the method has no such split
+    label: str | None = None  # the records' label: the method and its variant
 
     @property
     def n(self) -> int:
         return len(self.seeds)
+
+    @property
+    def name(self) -> str:
+        """What the table calls the row."""
+        return self.label or self.method
 
 
 @dataclass(frozen=True)
@@ -109,19 +120,41 @@ def fixed(x: float, decimals: int) -> str:
     return text[1:] if text.startswith("-") and not any(ch in "123456789" for ch in text) else text
 
 
+def row_name(record: ResultRecord) -> str:
+    """The table row a record belongs to."""
+    return record.label or record.method
+
+
 def build_tables(records: Iterable[ResultRecord]) -> list[Table]:
-    """Tables sorted by (dataset, preset), rows by method name.
+    """Tables sorted by (dataset, preset), rows by name.
 
     Expects records accepted by :func:`leaderboard.validate.validate`; raises ValueError where a
     table's records cite different fingerprints or headlines, which validation rules out.
     """
+    return [_table(group, tuple(EVAL_SPLITS)) for group in _groups(records)]
+
+
+def build_clustering_tables(records: Iterable[ResultRecord]) -> list[Table]:
+    """Tables of the clustering scores of task representations (thesis Table 3.11), one per
+    (dataset, preset) where some record has them; a row per variant with scores."""
+    having = [r for r in records if r.clustering is not None]
+    return [_table(group, (CLUSTERING,)) for group in _groups(having)]
+
+
+def _groups(records: Iterable[ResultRecord]) -> list[list[ResultRecord]]:
     groups: dict[tuple[str, str], list[ResultRecord]] = {}
     for record in records:
         groups.setdefault((record.dataset, record.preset), []).append(record)
-    return [_table(sorted(groups[key], key=lambda r: (r.method, r.seed))) for key in sorted(groups)]
+    return [sorted(groups[key], key=lambda r: (row_name(r), r.method, r.seed)) for key in sorted(groups)]
 
 
-def _table(records: list[ResultRecord]) -> Table:
+def _scores(record: ResultRecord, split: str) -> dict[str, float] | None:
+    if split == CLUSTERING:
+        return record.clustering["scores"] if record.clustering is not None else None
+    return record.metrics.get(split)
+
+
+def _table(records: list[ResultRecord], splits: tuple[str, ...]) -> Table:
     first = records[0]
     where = f"{first.dataset}/{first.preset}"
     for attr in ("fingerprint", "headline"):
@@ -130,32 +163,34 @@ def _table(records: list[ResultRecord]) -> Table:
             raise ValueError(f"records for {where} differ in {attr}: {', '.join(values)}; "
                              "validate them first")
     columns = []
-    for split in EVAL_SPLITS:
-        having = [r for r in records if split in r.metrics]
+    for split in splits:
+        having = [r for r in records if _scores(r, split) is not None]
         if not having:
             continue
-        common = set.intersection(*(set(r.metrics[split]) for r in having))
-        ordered = ([first.headline] if first.headline in common else []) + sorted(common - {first.headline})
+        common = set.intersection(*(set(_scores(r, split)) for r in having))
+        first_ones = [m for m in (CLUSTER_ORDER if split == CLUSTERING else (first.headline,)) if m in common]
+        ordered = first_ones + sorted(common - set(first_ones))
         for metric in ordered:
             info = next(r.metric_info[metric] for r in having)
             columns.append(Column(split, metric, info["label"], info["higher_is_better"]))
-    by_method: dict[str, list[ResultRecord]] = {}
+    by_row: dict[tuple[str, str], list[ResultRecord]] = {}
     for record in records:
-        by_method.setdefault(record.method, []).append(record)
-    rows = tuple(_row(method, runs, columns) for method, runs in sorted(by_method.items()))
+        by_row.setdefault((row_name(record), record.method), []).append(record)
+    rows = tuple(_row(runs, columns) for _, runs in sorted(by_row.items()))
     return Table(first.dataset, first.preset, first.fingerprint, first.recipe, first.recipe_version,
                  first.variant, first.headline, tuple(columns), rows)
 
 
-def _row(method: str, runs: list[ResultRecord], columns: list[Column]) -> Row:
+def _row(runs: list[ResultRecord], columns: list[Column]) -> Row:
     cells = []
     for col in columns:
-        values = [r.metrics[col.split][col.metric] for r in runs if col.split in r.metrics]
+        values = [scores[col.metric] for r in runs
+                  if (scores := _scores(r, col.split)) is not None and col.metric in scores]
         # fmean sums exactly and stdev works in fractions, so record order cannot change a digit
         cells.append(Cell(statistics.fmean(values), statistics.stdev(values) if len(values) > 1 else 0.0,
                           len(values)) if values else None)
     versions = sorted({r.method_version for r in runs})
-    return Row(method, ", ".join(versions), tuple(r.seed for r in runs), tuple(cells))
+    return Row(runs[0].method, ", ".join(versions), tuple(r.seed for r in runs), tuple(cells), runs[0].label)
 
 
 # --- renderings --------------------------------------------------------------------------------------
@@ -175,7 +210,7 @@ def markdown_table(table: Table) -> str:
     lines = ["| " + " | ".join(header) + " |", "| " + " | ".join(align) + " |"]
     best = [table.best(j) for j in range(len(table.columns))]
     for i, row in enumerate(table.rows):
-        cells = [markdown_escape(row.method), str(row.n)]
+        cells = [markdown_escape(row.name), str(row.n)]
         for j in range(len(table.columns)):
             text = table.cell_text(i, j)
             cells.append(f"**{text}**" if i in best[j] else text)
@@ -184,7 +219,7 @@ def markdown_table(table: Table) -> str:
 
 
 CSV_FIELDS = ("dataset", "preset", "fingerprint", "method", "method_version", "split", "metric", "label",
-              "higher_is_better", "mean", "std", "n")
+              "higher_is_better", "mean", "std", "n", "row")  # label: the metric's; row: the table row's
 
 
 def csv_text(table: Table) -> str:
@@ -198,5 +233,5 @@ def csv_text(table: Table) -> str:
                 continue
             writer.writerow([table.dataset, table.preset, table.fingerprint, row.method, row.method_version,
                              col.split, col.metric, col.label, str(col.higher_is_better).lower(),
-                             repr(cell.mean), repr(cell.std), cell.n])
+                             repr(cell.mean), repr(cell.std), cell.n, row.name])
     return buf.getvalue()

@@ -24,13 +24,14 @@ def validate(records_with_paths: Iterable[tuple[str, ResultRecord | Exception]],
     read, as :func:`leaderboard.records.load_records` returns them. ``pinned`` maps (dataset,
     preset) to the registry's fingerprint. A record is rejected for the first of: unreadable or bad
     schema; unknown method; unknown (dataset, preset); fingerprint other than the pinned one;
-    non-finite metric values, or the headline missing from a test split it has; a headline,
-    metric description or method version that disagrees with an accepted record of the same table
-    (or method); a seed already accepted for the same (method, dataset, preset).
+    non-finite metric values (curves and clustering scores included), or the headline missing from
+    a test split it has; a headline, metric description or method version that disagrees with an
+    accepted record of the same table (or method); a seed already accepted for the same table row
+    (method and label) on the same (dataset, preset).
     """
     accepted: list[ResultRecord] = []
     rejected: list[tuple[str, str]] = []
-    seeds: dict[tuple[str, str, str, int], str] = {}
+    seeds: dict[tuple[str, str, str, str, int], str] = {}
     tables: dict[tuple[str, str], tuple[str, ResultRecord]] = {}
     methods: dict[tuple[str, str, str], tuple[str, ResultRecord]] = {}
     for path, item in records_with_paths:
@@ -38,9 +39,10 @@ def validate(records_with_paths: Iterable[tuple[str, ResultRecord | Exception]],
         reason = (_schema(item) or _known(item, known_methods, pinned) or _finite(item)
                   or _consistent(item, tables, methods))
         if reason is None:
-            seed_key = (item.method, item.dataset, item.preset, item.seed)
+            row = item.label or item.method
+            seed_key = (item.method, row, item.dataset, item.preset, item.seed)
             if seed_key in seeds:
-                reason = (f"duplicate seed {item.seed} for {item.method} on {item.dataset}/{item.preset} "
+                reason = (f"duplicate seed {item.seed} for {row} on {item.dataset}/{item.preset} "
                           f"(first in {seeds[seed_key]})")
         if reason is not None:
             rejected.append((path, reason))
@@ -79,6 +81,14 @@ def _finite(record: ResultRecord) -> str | None:
         for metric, value in sorted(record.metrics[split].items()):
             if not math.isfinite(value):
                 return f"non-finite metric {split}.{metric} = {value}"
+    for name, curve in sorted(record.curves.items()):
+        for split, values in sorted(curve["splits"].items()):
+            if not all(math.isfinite(v) for v in values):
+                return f"non-finite value in curves.{name}.{split}"
+    if record.clustering is not None:
+        for score, value in sorted(record.clustering["scores"].items()):
+            if not math.isfinite(value):
+                return f"non-finite clustering score {score} = {value}"
     present = [s for s in TEST_SPLITS if s in record.metrics]
     if not present:
         return "missing metrics: no test split (test_ic or test_cc)"

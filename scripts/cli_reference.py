@@ -32,14 +32,15 @@ def reference() -> str:
     blocks = []
     mvgen = mvgen_parser([])
     for argv in ([], ["list"], ["make"], ["info"], ["verify"], ["preview"], ["assets"],
-                 ["assets", "list"], ["assets", "preview"], ["export"], ["export", "assets"]):
+                 ["assets", "list"], ["assets", "preview"], ["export"], ["export", "assets"],
+                 ["export", "bop"]):
         try:
             text = _help(mvgen, argv)
         except (KeyError, StopIteration):
             continue
         blocks.append((" ".join(["mvgen", *argv]), text))
     mvbench = mvbench_parser()
-    for argv in ([], ["perf"]):
+    for argv in ([], ["run"], ["report"], ["perf"]):
         blocks.append((" ".join(["mvbench", *argv]), _help(mvbench, argv)))
     body = "\n\n".join(f"### `{title}`\n\n```text\n{text}\n```" for title, text in blocks)
     return f"{START}\n{body}\n{END}"

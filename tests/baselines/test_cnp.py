@@ -196,3 +196,34 @@ def test_predictions_never_read_the_target_labels():
     batch = _random_batch(SPEC)
     changed = Batch(batch.context_x, batch.context_y, batch.target_x, batch.target_y + 100.0)
     assert torch.equal(method.predict(batch), method.predict(changed))
+
+
+@pytest.mark.parametrize("aggregator", AGGREGATORS)
+def test_task_representation_is_one_order_free_vector_per_task_from_the_context_alone(aggregator):
+    method = CNP(SPEC, {**TINY, "aggregator": aggregator})
+    batch = _random_batch(SPEC, tasks=3, k=5)
+    z = method.task_representation(batch)
+    assert z.shape == (3, 32) and torch.isfinite(z).all()
+    order = torch.tensor([3, 1, 4, 0, 2])
+    other_targets = Batch(batch.context_x[:, order], batch.context_y[:, order], batch.target_x[:, :1] * 0,
+                          batch.target_y[:, :1])
+    assert torch.allclose(method.task_representation(other_targets), z, atol=1e-5)
+    assert not torch.allclose(z[0], z[1])
+
+
+def test_describe_names_the_aggregator_and_fcl():
+    assert CNP.describe({**CNP.defaults, "aggregator": "ca"})[0] == ["CA"]
+    assert CNP.describe({**CNP.defaults, "fcl_weight": 1.0})[0] == ["max", "FCL"]
+    words, covered = CNP.describe({**CNP.defaults, "fcl_weight": 0.5})
+    assert words == ["max", "FCL 0.5"] and covered == {"aggregator", "fcl_weight"}
+
+
+@pytest.mark.parametrize("aggregator", AGGREGATORS)
+def test_predictions_for_several_context_sizes_equal_predicting_each_size(aggregator):
+    method = CNP(SPEC, {**TINY, "aggregator": aggregator})
+    batch = _random_batch(SPEC, tasks=2, k=6, t=3)
+    fast = method.predict_context_sizes(batch, [1, 3, 6])
+    for k, pred in zip([1, 3, 6], fast, strict=True):
+        alone = Batch(batch.context_x[:, :k], batch.context_y[:, :k], batch.target_x, batch.target_y)
+        assert torch.allclose(pred, method.predict(alone), atol=1e-5)
+    assert not torch.allclose(fast[0], fast[2])

@@ -218,3 +218,14 @@ def test_invalid_hyperparameters_are_refused():
         _maml(adapt="encoder")
     with pytest.raises(ValueError, match="no hyperparameter"):
         _maml(beta=1.0)
+
+
+@pytest.mark.parametrize("adapt", ["head", "all"])
+def test_predictions_for_several_context_sizes_equal_predicting_each_size(adapt):
+    m = _maml(adapt=adapt)
+    batch = _batch(k=5)
+    fast = m.predict_context_sizes(batch, [1, 5])
+    for k, pred in zip([1, 5], fast, strict=True):
+        alone = Batch(batch.context_x[:, :k], batch.context_y[:, :k], batch.target_x, batch.target_y)
+        assert torch.allclose(pred, m.predict(alone), atol=1e-5)
+    assert not torch.allclose(fast[0], fast[1])

@@ -87,21 +87,31 @@ def test_decode_cache_does_not_change_pixels(toy_dataset):
     assert np.allclose(first[0, 1], direct)
 
 
-def test_domain_randomisation_composites_object_layers_on_fresh_backgrounds():
+def test_domain_randomisation_changes_a_rows_background_only_at_period_boundaries():
     from benchmarks.episodes import DomainRandomization
 
     layer = np.zeros((1, 2, 4, 8, 8), np.float32)
     layer[..., :3, 2:6, 2:6] = 0.5  # an opaque grey square (straight alpha) on a transparent layer
     layer[..., 3, 2:6, 2:6] = 1.0
 
-    def run(step):
-        ep = Episode(layer.copy(), np.zeros((1, 2, 1), np.float32), layer[:, :1].copy(), np.zeros((1, 1, 1)))
-        DomainRandomization(every=10)(ep, np.random.default_rng(0), step)
+    def run(hook, step, rows):
+        ep = Episode(layer.copy(), np.zeros((1, 2, 1), np.float32), layer[:, :1].copy(),
+                     np.zeros((1, 1, 1)), rows=np.array([rows]))
+        hook(ep, np.random.default_rng(step), step)
         return ep
 
-    a, b, c = run(0), run(9), run(10)
+    dr = DomainRandomization(every=10, bank=16)
+    a, b, c = run(dr, 0, [5, 7, 9]), run(dr, 9, [7, 5, 3]), run(dr, 10, [5, 7, 9])
     assert a.context_x.shape == (1, 2, 3, 8, 8) and a.target_x.shape == (1, 1, 3, 8, 8)
     assert np.allclose(a.context_x[..., 2:6, 2:6], 0.5)  # the object is kept
-    assert np.array_equal(a.context_x, b.context_x)  # same background within a period
-    assert not np.array_equal(a.context_x[..., 0, 0], c.context_x[..., 0, 0])  # redrawn after it
-    assert not np.array_equal(a.context_x[0, 0, :, 0, 0], a.context_x[0, 1, :, 0, 0])  # per sample
+    # within a period a row keeps its background wherever a batch puts it ...
+    assert np.array_equal(a.context_x[0, 0], b.context_x[0, 1]) and np.array_equal(a.context_x[0, 1],
+                                                                                      b.context_x[0, 0])
+    # ... each row has its own, and the next period redraws them all
+    assert not np.array_equal(a.context_x[0, 0, :, 0, 0], a.context_x[0, 1, :, 0, 0])
+    assert all(not np.array_equal(a.context_x[0, i, :, 0, 0], c.context_x[0, i, :, 0, 0]) for i in range(2))
+    # a function of (seed, period, row) only: a fresh hook (another DataLoader worker) agrees
+    assert np.array_equal(run(DomainRandomization(every=10, bank=16), 3, [5, 7, 9]).context_x, a.context_x)
+    with pytest.raises(ValueError, match="row numbers"):
+        dr(Episode(layer.copy(), np.zeros((1, 2, 1)), layer.copy(), np.zeros((1, 2, 1))),
+           np.random.default_rng(0), 0)

@@ -71,9 +71,27 @@ def test_sigterm_checkpoints_and_resume_matches_an_uninterrupted_run(tmp_path, m
     assert a["metrics"]["test_ic"]["pixel_err"] > 0
 
 
-@pytest.mark.parametrize("method,dataset", [(m, d) for d in DATASETS.names() for m in methods_for(d)])
-def test_every_registered_pair_trains_and_evaluates(method, dataset, tmp_path, monkeypatch):
-    monkeypatch.setenv("MVSUITE_HOME", str(tmp_path / "home"))
+def _pairs() -> list[tuple[str, str]]:
+    """Every (method, dataset) pair, except that the MCMS variants beyond the first are run with one
+    pose method only (their data differs, the code path does not; each costs a generation)."""
+    pairs = []
+    for d in DATASETS.names():
+        methods = methods_for(d)
+        if DATASETS.get(d).kind == "pose" and d != "mcms-occlusion":
+            methods = methods[:1]
+        pairs += [(m, d) for m in methods]
+    return pairs
+
+
+@pytest.fixture(scope="module")
+def shared_home(tmp_path_factory):
+    """One $MVSUITE_HOME for the pair runs: each tiny dataset is generated once."""
+    return tmp_path_factory.mktemp("home")
+
+
+@pytest.mark.parametrize("method,dataset", _pairs())
+def test_every_registered_pair_trains_and_evaluates(method, dataset, tmp_path, monkeypatch, shared_home):
+    monkeypatch.setenv("MVSUITE_HOME", str(shared_home))
     entry = METHODS.get(method)
     path = run(
         RunConfig(
@@ -83,3 +101,24 @@ def test_every_registered_pair_trains_and_evaluates(method, dataset, tmp_path, m
     )
     record = json.loads(path.read_text())
     assert all(np.isfinite(v) for split in record["metrics"].values() for v in split.values())
+    if DATASETS.get(dataset).kind == "pose":
+        assert set(record["per_category"]) == {"test_ic", "test_cc"}
+        assert 0.0 <= record["metrics"]["test_cc"]["add_or_add_s_acc_0.1"] <= 1.0
+
+
+def test_the_context_size_curve_scores_nested_contexts_on_fixed_targets(tmp_path, monkeypatch):
+    from benchmarks.episodes import curve_batches
+
+    monkeypatch.setenv("MVSUITE_HOME", str(tmp_path / "home"))
+    record = json.loads(run(RunConfig("context-mean", "toy", out=str(tmp_path / "runs")),
+                            log=lambda m: None).read_text())
+    curve = record["curves"]["context_size"]
+    bench = DATASETS.get("toy")
+    index = TaskIndex(ensure_dataset(bench, "tiny", log=lambda m: None), "test_cc", ["image"], "centre")
+    assert curve["metric"] == "pixel_err" and curve["x"] == list(range(1, index.max_context(25) + 1))
+    batches = list(curve_batches(index, max(curve["x"]), bench.targets, bench.tasks_per_batch))
+    for i, k in enumerate(curve["x"]):  # context-mean predicts the mean of the first k context labels
+        errors = [np.linalg.norm(b.target_y.numpy() - b.context_y[:, :k].numpy().mean(1, keepdims=True),
+                                 axis=-1) for b in batches]
+        assert curve["splits"]["test_cc"][i] == pytest.approx(float(np.concatenate(errors, None).mean()))
+    assert record.get("clustering") is None  # context-mean has no task representation

@@ -1,0 +1,30 @@
+"""Training losses of Sec. 4.5.3: focal loss on the segmentation, L1 on the keypoint offsets.
+
+The total is ``seg_weight`` * focal + ``kp_weight`` * L1 (2.5 and 1.0 in the thesis). Both follow
+FFB6D's implementations, which the thesis trains with: the focal loss with gamma = 2 and no alpha
+balancing, averaged over all target points; the L1 loss per keypoint as the sum over x, y, z of
+|predicted - true offset| averaged over the image's points on the object (metres), then averaged
+over keypoints and over the images that have such points.
+"""
+
+from __future__ import annotations
+
+import torch
+import torch.nn.functional as F
+
+
+def focal_loss(logits: torch.Tensor, seg: torch.Tensor, gamma: float = 2.0) -> torch.Tensor:
+    """Binary focal loss (Lin et al., 2017), -(1 - p_t)^gamma log p_t, mean over all entries."""
+    log_p = F.logsigmoid(torch.where(seg > 0.5, logits, -logits))  # log p_t
+    return (-((1 - log_p.exp()) ** gamma) * log_p).mean()
+
+
+def offset_l1(pred: torch.Tensor, true: torch.Tensor, image: torch.Tensor, images: int) -> torch.Tensor:
+    """Mean per-image L1 offset loss of rows (R, 9, 3) that lie on the object, row i in image[i] < images."""
+    per_row = (pred - true).abs().sum(-1).mean(-1)  # (R,): sum over xyz, mean over keypoints
+    total = per_row.new_zeros(images).index_add(0, image, per_row)
+    count = per_row.new_zeros(images).index_add(0, image, torch.ones_like(per_row))
+    seen = count > 0
+    if not bool(seen.any()):
+        return pred.sum() * 0.0  # no point on the object anywhere: nothing to learn, graph kept
+    return (total[seen] / count[seen]).mean()

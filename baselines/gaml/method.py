@@ -1,0 +1,205 @@
+"""``gaml`` / ``vanilla-ml`` and ``ffb6d-lite``: keypoint-voting 6D pose methods on `PoseBatch`es.
+
+`GAML` (thesis ch. 4): the context's features and labels give z_kp and z_seg (Eq. 4.1-4.3); the
+target points are segmented (Eq. 4.4), the points on the object vote for the 9 keypoints through
+predicted offsets (Eq. 4.5, or the GNN of Eq. 4.7-4.9 when ``decoder="gaml"``), and the canonical
+keypoints are fitted to the votes (Eq. 4.6). Extractor and decoders train end to end on the
+targets' focal + L1 loss (Sec. 4.5.3); the offset decoder trains on the ground-truth object
+points (as FFB6D, whose offset loss is masked by the labels), at prediction it runs on the points
+segmented as the object (sigmoid > 0.5). For speed, a step trains the offsets of at most
+``kp_points`` object points per target image, drawn uniformly (seeded, and checkpointed): an
+unbiased estimate of each image's mean offset loss at a fraction of the GNN's cost, which grows
+with points x keypoints x neighbours. The segmentation loss always covers every point.
+
+`FFB6DLite`: the same extractor and widths without the context: segmentation from the point
+feature alone and 9 x 3 offsets per point (`decoders.DirectOffsets`). Having no context to
+exploit, it trains on every image of a batch, context and target alike (the conventional
+instance-level recipe over all training objects); at prediction it ignores the context.
+
+Prediction: (B, T, 12), R row-major then t, object to camera. Voting weights are 1 on the points
+segmented as the object and 0 elsewhere; an image where no point is segmented votes with every
+point, weighted by its probability (so a pose is always returned and the likeliest points
+dominate). Only the ``vote_points`` most probable of them vote (FFB6D lets every object point
+vote; on a CPU the offsets and the mean shift of a few hundred points per image cost more than
+they add). The mean-shift bandwidth is ``vote_bandwidth`` times the keypoint diameter, so one
+setting serves objects of any size (as ADD-0.1d is relative to the diameter).
+"""
+
+from __future__ import annotations
+
+from typing import Any, ClassVar
+
+import torch
+
+from baselines.api import Method, TaskSpec
+from baselines.gaml.batch import KEYPOINTS, PoseBatch
+from baselines.gaml.losses import focal_loss, offset_l1
+from baselines.gaml.network import DECODERS, PoseNetwork
+from baselines.gaml.pose import pose_from_offsets
+from baselines.gaml.voting import KERNELS
+
+COMMON: dict[str, Any] = {
+    "hidden": 128,  # width of the encoder and decoder FC layers (Table 4.7)
+    "feature_dim": 64,  # per-point feature of the extractor
+    "width": 16,  # channels of the CNN's first stage (then 2x, 4x)
+    "point_width": 64,  # PointNet hidden width
+    "length_scale": 0.1,  # metres: lengths enter the networks divided by it, offsets leave multiplied
+    "lr": 1e-3,  # Adam
+    "seg_weight": 2.5,  # Sec. 4.5.3
+    "kp_weight": 1.0,  # Sec. 4.5.3
+    "focal_gamma": 2.0,
+    "kp_points": 32,  # object points per target image whose offsets train a step (random; 0: all)
+    "vote_points": 64,  # the most probable object points per target image that vote (0: all)
+    "vote_kernel": "gaussian",  # gaussian | flat
+    "vote_bandwidth": 0.1,  # mean-shift bandwidth as a fraction of the keypoint diameter
+}
+
+
+class KeypointPoseMethod(Method):
+    """Training and prediction shared by GAML and FFB6DLite; subclasses say whether context is used."""
+
+    contextual: ClassVar[bool]
+
+    def __init__(self, spec: TaskSpec | None = None, hparams: dict[str, Any] | None = None, seed: int = 0,
+                 device: str = "cpu") -> None:
+        spec = spec or TaskSpec((3, 0, 0), 12)
+        super().__init__(spec, hparams, seed, device)
+        hp = self.hparams
+        decoder = hp["decoder"] if self.contextual else None
+        if self.contextual and decoder not in DECODERS:
+            raise ValueError(f"unknown decoder {decoder!r} (choose from: {', '.join(DECODERS)})")
+        if spec.input_shape[0] != 3:
+            raise ValueError(f"{self.name} takes RGB images (3 channels), got {spec.input_shape[0]}")
+        if hp["vote_kernel"] not in KERNELS:
+            raise ValueError(f"unknown vote_kernel {hp['vote_kernel']!r} (choose from: {', '.join(KERNELS)})")
+        for key in ("length_scale", "lr", "vote_bandwidth"):
+            if hp[key] <= 0:
+                raise ValueError(f"{key} must be positive, got {hp[key]}")
+        for key in ("kp_points", "vote_points"):
+            if hp[key] < 0:
+                raise ValueError(f"{key} must be >= 0 (0: all), got {hp[key]}")
+        # The initial weights are a function of the seed alone; the global RNG is left as found.
+        with torch.random.fork_rng(devices=[]):
+            torch.manual_seed(seed)
+            self.net = PoseNetwork(decoder, hp.get("neighbours", 8), hp["hidden"], hp["feature_dim"],
+                                   hp["width"], hp["point_width"], hp["length_scale"]).to(self.device)
+        self.opt = torch.optim.Adam(self.net.parameters(), lr=hp["lr"])
+        self.generator = torch.Generator().manual_seed(seed)  # the kp_points draws
+        self.steps = 0
+
+    def _all_features(self, batch: PoseBatch) -> torch.Tensor:
+        """Per-point features (B, K + T, M, F) of the context images, then the targets: one pass."""
+        return self.net.features(torch.cat([batch.context_rgb, batch.target_rgb], 1),
+                                 torch.cat([batch.context_points, batch.target_points], 1),
+                                 torch.cat([batch.context_pixels, batch.target_pixels], 1))
+
+    def _training_set(self, batch: PoseBatch
+                      ) -> tuple[torch.Tensor, torch.Tensor | None, torch.Tensor, torch.Tensor]:
+        """Features (B, N, M, F) of the images trained on, z_kp, and their seg and offset labels."""
+        raise NotImplementedError
+
+    def _prediction_set(self, batch: PoseBatch) -> tuple[torch.Tensor, torch.Tensor | None]:
+        """Features (B, T, M, F) of the targets and z_kp."""
+        raise NotImplementedError
+
+    def train_step(self, batch: PoseBatch) -> dict[str, float]:
+        batch = batch.to(self.device)
+        hp = self.hparams
+        self.net.train()
+        features, z_kp, seg, offsets = self._training_set(batch)
+        seg_loss = focal_loss(self.net.segment(features, z_kp), seg, hp["focal_gamma"])
+        on = self._offset_points(seg > 0.5)
+        b, n = seg.shape[:2]
+        image = torch.arange(b * n, device=seg.device).view(b, n, 1).expand(seg.shape)[on]
+        pred = self.net.offsets(features, on, z_kp, batch.keypoints)
+        kp_loss = offset_l1(pred, offsets[on], image, b * n)
+        loss = hp["seg_weight"] * seg_loss + hp["kp_weight"] * kp_loss
+        self.opt.zero_grad(set_to_none=True)
+        loss.backward()
+        self.opt.step()
+        self.steps += 1
+        return {"loss": float(loss.detach()), "seg_loss": float(seg_loss.detach()),
+                "kp_loss": float(kp_loss.detach())}
+
+    def _offset_points(self, on: torch.Tensor) -> torch.Tensor:
+        """At most ``kp_points`` of each image's object points (B, N, M), drawn uniformly."""
+        keep = self.hparams["kp_points"]
+        if not keep or keep >= on.shape[-1]:
+            return on
+        score = torch.rand(on.shape, generator=self.generator).to(on.device)
+        score = score.masked_fill(~on, 2.0)  # object points first
+        chosen = torch.zeros_like(on).scatter_(-1, score.topk(keep, -1, largest=False).indices, True)
+        return chosen & on
+
+    @torch.no_grad()
+    def predict(self, batch: PoseBatch) -> torch.Tensor:
+        """Poses (B, T, 12): R row-major, then t (metres)."""
+        batch = batch.to(self.device)
+        self.net.eval()
+        features, z_kp = self._prediction_set(batch)
+        prob = torch.sigmoid(self.net.segment(features, z_kp))  # (B, T, M)
+        selected = prob > 0.5
+        nothing = ~selected.any(-1, keepdim=True)  # fall back to every point, weighted by prob
+        weights = torch.where(nothing, prob, selected.to(prob.dtype))
+        keep = self.hparams["vote_points"]
+        if keep and keep < prob.shape[-1]:
+            weights = weights * torch.zeros_like(selected).scatter_(-1, prob.topk(keep, -1).indices, True)
+        run = weights > 0
+        offsets = features.new_zeros(*prob.shape, KEYPOINTS, 3)
+        offsets[run] = self.net.offsets(features, run, z_kp, batch.keypoints)
+        keypoints = batch.keypoints[:, None].expand(*prob.shape[:2], KEYPOINTS, 3)
+        return pose_from_offsets(batch.target_points, offsets, weights, keypoints,
+                                 self.hparams["vote_bandwidth"], self.hparams["vote_kernel"])
+
+    def state_dict(self) -> dict[str, Any]:
+        return {"net": self.net.state_dict(), "opt": self.opt.state_dict(), "steps": self.steps,
+                "generator": self.generator.get_state()}
+
+    def load_state_dict(self, state: dict[str, Any]) -> None:
+        self.net.load_state_dict(state["net"])
+        self.opt.load_state_dict(state["opt"])
+        self.steps = int(state["steps"])
+        self.generator.set_state(state["generator"])
+
+
+class GAML(KeypointPoseMethod):
+    """The meta-learner; ``decoder="vanilla-ml"`` is the thesis' Vanilla-ML."""
+
+    name = "gaml"
+    version = "1.0.0"
+    contextual = True
+    defaults: ClassVar[dict[str, Any]] = {
+        "decoder": "gaml",  # gaml (GNN, Eq. 4.7-4.9) | vanilla-ml (MLP, Eq. 4.5)
+        "neighbours": 8,  # k of the keypoint graph (Sec. 4.5.3); 3 is Table 4.8's ablation
+        **COMMON,
+    }
+
+    def _features_and_latent(self, batch: PoseBatch) -> tuple[torch.Tensor, torch.Tensor | None]:
+        k = batch.context_rgb.shape[1]
+        features = self._all_features(batch)
+        z_kp = self.net.latent(features[:, :k], batch.context_offsets, batch.context_seg)
+        return features[:, k:], z_kp
+
+    def _training_set(self, batch: PoseBatch
+                      ) -> tuple[torch.Tensor, torch.Tensor | None, torch.Tensor, torch.Tensor]:
+        return (*self._features_and_latent(batch), batch.target_seg, batch.target_offsets)
+
+    def _prediction_set(self, batch: PoseBatch) -> tuple[torch.Tensor, torch.Tensor | None]:
+        return self._features_and_latent(batch)
+
+
+class FFB6DLite(KeypointPoseMethod):
+    """The context-free, instance-level baseline: trains on all images, ignores the context."""
+
+    name = "ffb6d-lite"
+    version = "1.0.0"
+    contextual = False
+    defaults: ClassVar[dict[str, Any]] = dict(COMMON)
+
+    def _training_set(self, batch: PoseBatch
+                      ) -> tuple[torch.Tensor, torch.Tensor | None, torch.Tensor, torch.Tensor]:
+        return (self._all_features(batch), None, torch.cat([batch.context_seg, batch.target_seg], 1),
+                torch.cat([batch.context_offsets, batch.target_offsets], 1))
+
+    def _prediction_set(self, batch: PoseBatch) -> tuple[torch.Tensor, torch.Tensor | None]:
+        return self.net.features(batch.target_rgb, batch.target_points, batch.target_pixels), None

@@ -1,0 +1,103 @@
+"""The chapter-3 reproduction grid's speed: what one ``mvbench run`` at the ``small`` preset costs.
+
+For each (method, dataset, augmentation) of `scripts/reproduce_chapter3.sh` that costs differently
+(the aggregators mean, max and BA cost the same to within 10 %, see the ``training`` case), the
+seconds per training step through the runner's path (episode loading, the augmentation hooks,
+``train_step``; after 20 untimed warm-up steps), one validation pass, and the final evaluation: the
+test splits, the error against context size (K = 1..25) and the clustering. A run of N steps then
+takes about N * step + 10 * validation + final evaluation. ``--quick`` uses the tiny presets and
+fewer steps. A calibration figure (CNP max on the ``training`` case's batch) says how loaded the
+machine was.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+
+import torch
+
+from benchmarks.perf import Figure
+
+# (dataset, method, hyperparameters, flags): the grid's distinct costs
+CONFIGS = (
+    ("distractor", "cnp", {}, ("da",)),
+    ("distractor", "cnp", {"fcl_weight": 1}, ("da",)),
+    ("distractor", "maml", {}, ("da",)),
+    ("shapenet1d", "cnp", {"aggregator": "ca"}, ("da",)),
+    ("shapenet1d", "maml", {}, ("da",)),
+    ("shapenet2d", "cnp", {}, ("dr",)),
+    ("shapenet2d", "maml", {}, ("dr",)),
+    ("pascal1d", "cnp", {"aggregator": "mean"}, ("mr",)),
+    ("pascal1d", "maml", {}, ("mr",)),
+)
+WARM_UP = 20
+
+
+def calibration() -> float:
+    """CNP (max) tasks/s on the ``training`` case's batch (11-12 on a quiet 2-core VM, PERF.md)."""
+    from baselines.api import TaskSpec
+    from baselines.cnp import CNP
+    from benchmarks.perf.training import tasks_per_second, thesis_batch
+
+    torch.manual_seed(0)
+    return tasks_per_second(CNP(TaskSpec((1, 128, 128), 1, "angle", 2 * math.pi), {}), thesis_batch(), 3)
+
+
+def measure(dataset: str, method_name: str, overrides: dict, flags: tuple[str, ...], preset: str,
+            steps: int) -> dict[str, float]:
+    """Seconds per training step, per validation pass and for the final evaluation of one config."""
+    from baselines.api import TaskSpec
+    from benchmarks import augmentations
+    from benchmarks.analyses import cluster_tasks, context_curve
+    from benchmarks.episodes import TaskIndex, TrainEpisodes, train_loader
+    from benchmarks.registry import DATASETS, METHODS
+    from benchmarks.runner import EVAL_SPLITS, TEST_SPLITS, ensure_dataset, evaluate
+    from generators.registry import resolve
+
+    bench, entry = DATASETS.get(dataset), METHODS.get(method_name)
+    cls = resolve(entry.ref)
+    on = {f: f in flags for f in augmentations.FLAGS}
+    plan = augmentations.plan(dataset, bench.inputs, on, 0, 3000, cls.defaults, overrides)
+    data = ensure_dataset(bench, preset, log=lambda m: None)
+    index = {s: TaskIndex(data, s, bench.inputs, bench.label, bench.task_key)
+             for s in EVAL_SPLITS if s in data.splits}
+    index["train"] = TaskIndex(data, "train", plan.train_inputs, bench.label, bench.task_key)
+    sample = index["val_ic"].images(index["val_ic"].tasks[0][:1])[0]
+    spec = TaskSpec(tuple(sample.shape), index["train"].labels.shape[1], bench.label_kind, bench.label_period)
+    torch.manual_seed(0)
+    method = cls(spec, {**entry.defaults.get(dataset, {}), **overrides, **plan.hparams}, 0, "cpu")
+    episodes = TrainEpisodes(index["train"], 0, steps + WARM_UP, bench.tasks_per_batch, bench.context_range,
+                             bench.targets, hooks=plan.hooks)
+    batches = iter(train_loader(episodes))
+    for _ in range(WARM_UP):  # the decode cache and the first DR bank
+        method.train_step(next(batches))
+    start = time.perf_counter()
+    for _ in range(steps):
+        method.train_step(next(batches))
+    step = (time.perf_counter() - start) / steps
+    start = time.perf_counter()
+    evaluate(method, bench, index["val_ic"], "cpu")
+    validation = time.perf_counter() - start
+    tests = {s: index[s] for s in TEST_SPLITS if s in index}
+    start = time.perf_counter()
+    for split in tests.values():
+        evaluate(method, bench, split, "cpu")
+    context_curve(method, bench, tests, "cpu")
+    cluster_tasks(method, bench, tests, "cpu")
+    return {"step": step, "validation": validation, "final": time.perf_counter() - start}
+
+
+def run(quick: bool = False) -> list[Figure]:
+    preset, steps = ("tiny", 5) if quick else ("small", 40)
+    figures = [Figure("grid calibration", "CNP (max) train_step, training case batch", calibration(),
+                      "tasks/s", "11-12 on a quiet machine")]
+    for dataset, method, overrides, flags in CONFIGS[:2] if quick else CONFIGS:
+        name = method + "".join(f" {k}={v}" for k, v in overrides.items()) + "".join(f" +{f}" for f in flags)
+        case = f"grid {dataset} ({preset}, {steps} steps after {WARM_UP})"
+        t = measure(dataset, method, overrides, flags, preset, steps)
+        figures += [Figure(case, f"{name}: train step", t["step"], "s"),
+                    Figure(case, f"{name}: validation pass", t["validation"], "s"),
+                    Figure(case, f"{name}: final evaluation (tests, curve, clustering)", t["final"], "s")]
+    figures.append(Figure("grid calibration", "CNP (max) train_step, after", calibration(), "tasks/s"))
+    return figures
