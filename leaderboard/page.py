@@ -27,7 +27,9 @@ from leaderboard.files import write_atomic
 from leaderboard.records import ResultRecord
 from leaderboard.tables import (
     EVAL_SPLITS,
+    PER_CATEGORY,
     Table,
+    build_category_tables,
     build_clustering_tables,
     build_tables,
     csv_text,
@@ -43,6 +45,8 @@ LEGEND = ("Mean ± sample standard deviation (n − 1) over seeds; n is the numb
           "objects of the training categories; CC: `test_cc`, unseen categories.")
 CURVE_NOTE = ("Mean over seeds of each run's headline metric with K context samples (nested contexts, the "
               "same targets for every K); n is the number of seeds.")
+CATEGORY_NOTE = ("The headline metric over the test images of each category (IC: held-out objects of a "
+                 "training category, CC: an unseen category), mean ± std over seeds.")
 CLUSTER_NOTE = ("k-means (k = number of categories) on the task representations of every test task; ARI and "
                 "MI compare the clusters with the categories, SS, CHI and DBI score the clustering itself.")
 
@@ -55,10 +59,18 @@ def _by_table(items: Iterable, key) -> dict[tuple[str, str], list]:
 
 
 def _extras(records: list[ResultRecord]) -> tuple[dict, dict]:
-    """Curve sets and clustering tables by (dataset, preset)."""
+    """Curve sets, and the clustering and per-category tables, by (dataset, preset)."""
     curves = _by_table(build_curves(records), lambda c: (c.dataset, c.preset))
-    clusters = _by_table(build_clustering_tables(records), lambda t: (t.dataset, t.preset))
+    clusters = _by_table([*build_clustering_tables(records), *build_category_tables(records)],
+                         lambda t: (t.dataset, t.preset))
     return curves, clusters
+
+
+def _extra_title(table: Table) -> tuple[str, str]:
+    """The heading and note of an extra table: per-category metrics or task-representation clusters."""
+    if any(c.split.startswith(PER_CATEGORY) for c in table.columns):
+        return f"{table.headline} per category", CATEGORY_NOTE
+    return "Task representations by category", CLUSTER_NOTE
 
 
 def _markdown_extras(curves: list[CurveSet], clusters: list[Table]) -> list[str]:
@@ -68,7 +80,8 @@ def _markdown_extras(curves: list[CurveSet], clusters: list[Table]) -> list[str]
         lines += ["", f"### {title}", "", f"![{title}]({svg_name(cs)})", "", markdown_curve_table(cs), "",
                   CURVE_NOTE]
     for table in clusters:
-        lines += ["", "### Task representations by category", "", markdown_table(table), "", CLUSTER_NOTE]
+        title, note = _extra_title(table)
+        lines += ["", f"### {markdown_escape(title)}", "", markdown_table(table), "", note]
     return lines
 
 
@@ -157,8 +170,8 @@ def _html_extras(curves: list[CurveSet], clusters: list[Table]) -> list[str]:
         out += [f"<h3>{_e(cs.title)}</h3>", f"<img src=\"{_e(svg_name(cs))}\" alt=\"{_e(cs.title)}\">",
                 *html_curve_table(cs), f"<p>{_e(CURVE_NOTE)}</p>"]
     for table in clusters:
-        out += ["<h3>Task representations by category</h3>", *_html_table(table),
-                f"<p>{_e(CLUSTER_NOTE)}</p>"]
+        title, note = _extra_title(table)
+        out += [f"<h3>{_e(title)}</h3>", *_html_table(table), f"<p>{_e(note)}</p>"]
     return out
 
 

@@ -23,6 +23,7 @@ EVAL_SPLITS = {"test_ic": "IC", "test_cc": "CC"}  # table order; val_ic is for s
 MISSING = "—"
 CLUSTERING = "clustering"  # the columns of a clustering table take the records' clustering scores
 CLUSTER_ORDER = ("cluster_ari", "mutual_info", "silhouette", "calinski_harabasz", "davies_bouldin")
+PER_CATEGORY = "per_category:"  # + a split: columns are that split's categories, cells the headline
 
 
 @dataclass(frozen=True)
@@ -35,7 +36,7 @@ class Column:
     @property
     def heading(self) -> str:
         arrow = "↑" if self.higher_is_better else "↓"
-        split = EVAL_SPLITS.get(self.split)
+        split = EVAL_SPLITS.get(self.split.removeprefix(PER_CATEGORY))
         return f"{split} {self.label} {arrow}" if split else f"{self.label} {arrow}"
 
 
@@ -141,14 +142,30 @@ def build_clustering_tables(records: Iterable[ResultRecord]) -> list[Table]:
     return [_table(group, (CLUSTERING,)) for group in _groups(having)]
 
 
+def build_category_tables(records: Iterable[ResultRecord]) -> list[Table]:
+    """Tables of the headline metric per category of each test split (the thesis' Tables 4.3 and
+    4.4), one per (dataset, preset) where some record has per-category metrics."""
+    having = [r for r in records if r.per_category]
+    return [_table(group, tuple(PER_CATEGORY + s for s in EVAL_SPLITS)) for group in _groups(having)]
+
+
+def table_dataset(record: ResultRecord) -> str:
+    """The dataset a table is for: the training one, or ``train->test`` when the test splits came
+    from another benchmark dataset (``--eval-dataset``)."""
+    return f"{record.dataset}->{record.eval_dataset['dataset']}" if record.eval_dataset else record.dataset
+
+
 def _groups(records: Iterable[ResultRecord]) -> list[list[ResultRecord]]:
     groups: dict[tuple[str, str], list[ResultRecord]] = {}
     for record in records:
-        groups.setdefault((record.dataset, record.preset), []).append(record)
+        groups.setdefault((table_dataset(record), record.preset), []).append(record)
     return [sorted(groups[key], key=lambda r: (row_name(r), r.method, r.seed)) for key in sorted(groups)]
 
 
 def _scores(record: ResultRecord, split: str) -> dict[str, float] | None:
+    if split.startswith(PER_CATEGORY):
+        categories = record.per_category.get(split.removeprefix(PER_CATEGORY))
+        return {c: v[record.headline] for c, v in categories.items()} if categories else None
     if split == CLUSTERING:
         return record.clustering["scores"] if record.clustering is not None else None
     return record.metrics.get(split)
@@ -168,6 +185,11 @@ def _table(records: list[ResultRecord], splits: tuple[str, ...]) -> Table:
         if not having:
             continue
         common = set.intersection(*(set(_scores(r, split)) for r in having))
+        if split.startswith(PER_CATEGORY):  # category columns: the headline's direction
+            headline = first.metric_info[first.headline]
+            columns += [Column(split, c, c, headline["higher_is_better"])
+                        for c in sorted(set.union(*(set(_scores(r, split)) for r in having)))]
+            continue
         first_ones = [m for m in (CLUSTER_ORDER if split == CLUSTERING else (first.headline,)) if m in common]
         ordered = first_ones + sorted(common - set(first_ones))
         for metric in ordered:
@@ -177,7 +199,7 @@ def _table(records: list[ResultRecord], splits: tuple[str, ...]) -> Table:
     for record in records:
         by_row.setdefault((row_name(record), record.method), []).append(record)
     rows = tuple(_row(runs, columns) for _, runs in sorted(by_row.items()))
-    return Table(first.dataset, first.preset, first.fingerprint, first.recipe, first.recipe_version,
+    return Table(table_dataset(first), first.preset, first.fingerprint, first.recipe, first.recipe_version,
                  first.variant, first.headline, tuple(columns), rows)
 
 

@@ -9,8 +9,10 @@ from tests.leaderboard.factory import OTHER_FINGERPRINT, make_record
 
 # context-mean, three seeds: IC add 50, 52, 57 -> mean 53, deviations -3, -1, 4, sample variance 26/2 = 13
 # CC add 40, 41, 45 -> mean 42, variance (4 + 1 + 9)/2 = 7; rot_err 10, 12, 14 -> 12 ± 2, CC (x2) 24 ± 4
-THREE_SEEDS = [make_record(seed=s, ic=ic, cc=cc, err=err)
-               for s, ic, cc, err in [(0, 50.0, 40.0, 10.0), (1, 52.0, 41.0, 12.0), (2, 57.0, 45.0, 14.0)]]
+THREE_SEEDS = [
+    make_record(seed=s, ic=ic, cc=cc, err=err)
+    for s, ic, cc, err in [(0, 50.0, 40.0, 10.0), (1, 52.0, 41.0, 12.0), (2, 57.0, 45.0, 14.0)]
+]
 # cnp, one seed: better on IC add (higher is better), worse on rot_err (lower is better) and on CC add
 ONE_SEED = [make_record("cnp", seed=0, ic=60.0, cc=30.0, err=15.0)]
 
@@ -24,9 +26,17 @@ def table_of(records):
 def test_columns_are_ic_then_cc_headline_first():
     table = table_of(THREE_SEEDS + ONE_SEED)
     assert [(c.split, c.metric) for c in table.columns] == [
-        ("test_ic", "add_01"), ("test_ic", "rot_err"), ("test_cc", "add_01"), ("test_cc", "rot_err")]
+        ("test_ic", "add_01"),
+        ("test_ic", "rot_err"),
+        ("test_cc", "add_01"),
+        ("test_cc", "rot_err"),
+    ]
     assert [c.heading for c in table.columns] == [
-        "IC ADD-0.1d (%) ↑", "IC rot. err (°) ↓", "CC ADD-0.1d (%) ↑", "CC rot. err (°) ↓"]
+        "IC ADD-0.1d (%) ↑",
+        "IC rot. err (°) ↓",
+        "CC ADD-0.1d (%) ↑",
+        "CC rot. err (°) ↓",
+    ]
     assert (table.dataset, table.preset, table.headline) == ("distractor", "tiny", "add_01")
 
 
@@ -41,9 +51,13 @@ def test_mean_and_sample_std_over_three_seeds():
     row = table.rows[cm]
     assert row.n == 3 and row.seeds == (0, 1, 2)
     assert [c.mean for c in row.cells] == [53.0, 12.0, 42.0, 24.0]
-    assert [c.std for c in row.cells] == pytest.approx([13 ** 0.5, 2.0, 7 ** 0.5, 4.0])
+    assert [c.std for c in row.cells] == pytest.approx([13**0.5, 2.0, 7**0.5, 4.0])
     assert [table.cell_text(cm, j) for j in range(4)] == [
-        "53.00 ± 3.61", "12.00 ± 2.00", "42.00 ± 2.65", "24.00 ± 4.00"]
+        "53.00 ± 3.61",
+        "12.00 ± 2.00",
+        "42.00 ± 2.65",
+        "24.00 ± 4.00",
+    ]
 
 
 def test_a_single_seed_shows_zero_std():
@@ -61,8 +75,9 @@ def test_best_mean_is_bold_on_the_right_row_for_both_directions():
     assert best == [{"cnp"}, {"context-mean"}, {"context-mean"}, {"context-mean"}]
     lines = markdown_table(table).splitlines()
     assert lines[2] == "| cnp | 1 | **60.00 ± 0.00** | 15.00 ± 0.00 | 30.00 ± 0.00 | 30.00 ± 0.00 |"
-    assert lines[3] == ("| context-mean | 3 | 53.00 ± 3.61 | **12.00 ± 2.00** | **42.00 ± 2.65** "
-                        "| **24.00 ± 4.00** |")
+    assert lines[3] == (
+        "| context-mean | 3 | 53.00 ± 3.61 | **12.00 ± 2.00** | **42.00 ± 2.65** | **24.00 ± 4.00** |"
+    )
 
 
 def test_equal_means_as_shown_are_both_bold():
@@ -72,19 +87,23 @@ def test_equal_means_as_shown_are_both_bold():
 
 def test_header_and_alignment_rows():
     lines = markdown_table(table_of(ONE_SEED)).splitlines()
-    assert lines[0] == ("| Method | n | IC ADD-0.1d (%) ↑ | IC rot. err (°) ↓ | CC ADD-0.1d (%) ↑ "
-                        "| CC rot. err (°) ↓ |")
+    assert lines[0] == (
+        "| Method | n | IC ADD-0.1d (%) ↑ | IC rot. err (°) ↓ | CC ADD-0.1d (%) ↑ | CC rot. err (°) ↓ |"
+    )
     assert lines[1] == "| :--- | ---: | ---: | ---: | ---: | ---: |"
 
 
-@pytest.mark.parametrize("means, expected", [
-    ([0.8534, 0.1], ["0.853", "0.100"]),  # three significant digits of the largest mean
-    ([0.01234], ["0.0123"]),
-    ([85.234, 3.0], ["85.23", "3.00"]),  # at least two decimals
-    ([1234.5], ["1234.50"]),
-    ([0.0], ["0.00"]),
-    ([-0.0001, 0.001], ["-0.00010", "0.00100"]),  # the largest magnitude sets the decimals
-])
+@pytest.mark.parametrize(
+    "means, expected",
+    [
+        ([0.8534, 0.1], ["0.853", "0.100"]),  # three significant digits of the largest mean
+        ([0.01234], ["0.0123"]),
+        ([85.234, 3.0], ["85.23", "3.00"]),  # at least two decimals
+        ([1234.5], ["1234.50"]),
+        ([0.0], ["0.00"]),
+        ([-0.0001, 0.001], ["-0.00010", "0.00100"]),  # the largest magnitude sets the decimals
+    ],
+)
 def test_numbers_in_a_column_share_their_decimals(means, expected):
     records = [make_record(f"m{i}", ic=m) for i, m in enumerate(means)]
     table = table_of(records)
@@ -96,9 +115,11 @@ def test_fixed_never_prints_negative_zero():
 
 
 def test_a_metric_only_some_records_report_is_left_out_and_a_missing_split_is_a_dash():
-    extra = make_record("maml", metrics={"test_ic": {"add_01": 1.0, "rot_err": 2.0, "psnr": 3.0}},
-                        metric_info={**make_record().metric_info,
-                                     "psnr": {"higher_is_better": True, "label": "PSNR"}})
+    extra = make_record(
+        "maml",
+        metrics={"test_ic": {"add_01": 1.0, "rot_err": 2.0, "psnr": 3.0}},
+        metric_info={**make_record().metric_info, "psnr": {"higher_is_better": True, "label": "PSNR"}},
+    )
     table = table_of(THREE_SEEDS + [extra])
     assert "psnr" not in {c.metric for c in table.columns}
     maml = [row.method for row in table.rows].index("maml")
@@ -118,8 +139,11 @@ def test_tables_sorted_by_dataset_and_preset_rows_by_method_whatever_the_input_o
     shuffled = records[:]
     random.Random(0).shuffle(shuffled)
     tables = build_tables(shuffled)
-    assert [(t.dataset, t.preset) for t in tables] == [("alpha", "tiny"), ("distractor", "small"),
-                                                       ("distractor", "tiny")]
+    assert [(t.dataset, t.preset) for t in tables] == [
+        ("alpha", "tiny"),
+        ("distractor", "small"),
+        ("distractor", "tiny"),
+    ]
     assert tables == build_tables(records) == build_tables(reversed(records))
 
 
@@ -131,3 +155,29 @@ def test_records_of_one_table_must_cite_one_fingerprint():
 def test_markdown_escape_keeps_cells_inert():
     assert markdown_escape("a|b <i>x</i> *y* _z_ `c`") == r"a\|b &lt;i&gt;x&lt;/i&gt; \*y\* \_z\_ \`c\`"
     assert markdown_escape("two\nlines") == "two lines"
+
+
+def test_per_category_tables_hold_the_headline_per_category_and_split():
+    from leaderboard.tables import build_category_tables
+
+    def per_category(car, bus):
+        return {
+            "test_ic": {"car": {"add_01": car, "rot_err": 1.0}},
+            "test_cc": {"bus": {"add_01": bus, "rot_err": 2.0}},
+        }
+
+    records = [make_record("cnp", seed=s, per_category=per_category(10.0 + s, 5.0)) for s in (0, 1)]
+    records.append(make_record("maml", per_category=per_category(30.0, 1.0)))
+    [table] = build_category_tables([*records, make_record("context-mean")])  # no per_category: no row
+    assert [c.heading for c in table.columns] == ["IC car ↑", "CC bus ↑"]
+    assert [r.method for r in table.rows] == ["cnp", "maml"]
+    assert table.rows[0].cells[0].mean == 10.5 and table.rows[0].cells[0].n == 2
+    assert table.best(0) == {1} and table.best(1) == {0}
+
+
+def test_records_tested_on_another_dataset_get_their_own_table():
+    records = [
+        make_record("cnp"),
+        make_record("cnp", eval_dataset={"dataset": "other", "fingerprint": "e" * 64}),
+    ]
+    assert sorted(t.dataset for t in build_tables(records)) == ["distractor", "distractor->other"]
