@@ -78,8 +78,8 @@ DATASETS.register("pascal1d", BenchmarkDataset(
 # training batch are the context (Sec. 4.5.3), evaluation uses 4. The thesis samples 18 objects per
 # iteration; 4 here, for a CPU (see benchmarks/PERF.md).
 POSE_METRICS = ("add", "add_s", "add_or_add_s", "add_acc_0.1", "add_s_acc_0.1", "add_or_add_s_acc_0.1")
-_MCMS_TINY = {"occlusion": "469777dc685276f7783ba4556aff3e24da568adc1e8f54a5ab04b8c0b9ab864d",
-              "pbr": "cbff4efc59a42409fcc2b9a03aad1ac7fe3bb3017de3d51026144187319b9e75",
+_MCMS_TINY = {"occlusion": "dc2b47f4c954134223e91348016f6a1e6fee6b5d69be38fe6fbd66b914d83c0e",
+              "pbr": "181d56ccbf299aa1773ce08fe814233852f1b4455a6552c99483f2c30bb32179",
               "toy": "98ec3ec66311620c6c88740f523e79728458709a6128a0d385813f7eaeff04a3"}
 for _variant, _config in (("occlusion", {"occlusion": 0.2}), ("pbr", {"variant": "pbr"}),
                           ("toy", {"variant": "toy"})):

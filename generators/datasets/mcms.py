@@ -371,18 +371,6 @@ def _symmetry(asset: Asset) -> str:
     return f"{kind}:{axis}" + (f":{s.order}" if kind == "discrete" else "")
 
 
-def _bbox(mask: np.ndarray, dx: int = 0, dy: int = 0) -> list[int]:
-    ys, xs = np.nonzero(mask)
-    if len(xs) == 0:
-        return [-1, -1, -1, -1]
-    return [
-        int(xs.min()) - dx,
-        int(ys.min()) - dy,
-        int(xs.max() - xs.min() + 1),
-        int(ys.max() - ys.min() + 1),
-    ]
-
-
 class MCMS(Recipe):
     name = "mcms"
     version = "1.0.0"
@@ -580,8 +568,8 @@ def _pbr_images(
         ]
         centre = settled.poses[0][:3, 3] + assets[0].bounds.mean(0)
         spread = float(np.linalg.norm(np.array([o.pose[:2, 3] for o in objects]), axis=1).max() + radii.max())
-        half = max(4.0 * spread, 8.0 * radii[0] * config.camera_distance[1])
-        look = int(rng.integers(1 << 16))
+        half = room.room_size(max(4.0 * spread, 8.0 * radii[0] * config.camera_distance[1]))
+        look = int(rng.integers(room.LOOKS))
         static = room.room(half, half, look, config.asset_seed)
         lights = room.random_lights(
             rng, np.array([centre[0], centre[1], 0.0]), 2.5 * radii[0] * config.camera_distance[1] + spread
@@ -791,7 +779,7 @@ def _sample(
     camera_retries: int,
     scene_retries: int,
 ) -> Sample:
-    from generators.render.visibility import canvas_camera
+    from generators.render.visibility import mask_box
 
     n, count = MAX_OBJECTS, len(assets)
     cam = scene.camera
@@ -806,19 +794,14 @@ def _sample(
     kp2 = np.full((n, 9, 2), np.nan)
     bbox_visib = np.full((n, 4), -1, np.int64)
     bbox_obj = np.full((n, 4), -1, np.int64)
-    big, dx, dy = canvas_camera(cam)
     for k, asset in enumerate(assets):
         R[k], t[k] = scene.object_to_camera(k)
         kp3[k] = asset.keypoints
         cam_pts = kp3[k] @ R[k].T + t[k]
         uv = cam_pts @ cam.K.T
         kp2[k] = uv[:, :2] / uv[:, 2:3]
-        bbox_visib[k] = _bbox(vis.modal[k])
-        bbox_obj[k] = (
-            _bbox(vis.amodal[k])
-            if vis.canvas_pixels[k] == vis.amodal_pixels[k]
-            else _projected_bbox(big, scene.objects[k], dx, dy)
-        )
+        bbox_visib[k] = mask_box(vis.modal[k])
+        bbox_obj[k] = vis.canvas_boxes[k]
 
     def pad(values, fill, dtype=None):
         out = np.full(n, fill, dtype=dtype or np.asarray(fill).dtype)
@@ -861,15 +844,6 @@ def _sample(
         "camera_retries": camera_retries,
         "scene_retries": scene_retries,
     }
-
-
-def _projected_bbox(cam, obj: SceneObject, dx: int, dy: int) -> list[int]:
-    """The amodal box of a truncated object, from its amodal mask on the large canvas, in image
-    pixel coordinates (may start left of / above the image)."""
-    from generators.render.raster import amodal_masks
-
-    mask = amodal_masks(Scene(cam, [obj], []))[0]
-    return _bbox(mask, dx, dy)
 
 
 def decode_amodal(bits: np.ndarray, count: int = MAX_OBJECTS) -> np.ndarray:

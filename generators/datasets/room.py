@@ -23,12 +23,13 @@ if TYPE_CHECKING:
     from assets.procedural.asset import Asset
 
 FLOOR_GAP = 0.001  # the floor's top is this far below z = 0
+LOOKS = 16  # distinct floor/wall textures per dataset seed: few enough that their meshes stay cached
 _THICKNESS = 0.05
 _SURFACES = ("wood", "fabric", "plastic", "glass")  # palettes the floor and walls draw from
 _KINDS = ("point", "spot", "directional")
 
 
-@lru_cache(maxsize=8)
+@lru_cache(maxsize=4 * LOOKS)
 def _slab(kind: str, extents: tuple[float, float, float], index: int, seed: int) -> Asset:
     """A textured box (floor or wall) with its own material, cached per (extents, index, seed)."""
     from assets.procedural import primitives
@@ -45,8 +46,14 @@ def _slab(kind: str, extents: tuple[float, float, float], index: int, seed: int)
     return Asset(kind, index, seed, (part,), Symmetry.none())
 
 
+def room_size(needed: float) -> float:
+    """The half-size of the room for a scene needing ``needed`` metres: the next power of two, so
+    that rooms (and their cached, textured meshes) come in a few sizes."""
+    return float(2.0 ** np.ceil(np.log2(max(needed, 1.0))))
+
+
 def room(half_size: float, wall_height: float, look: int, seed: int) -> list[SceneObject]:
-    """Floor and four walls around the origin; ``look`` picks one of a few textures per seed."""
+    """Floor and four walls around the origin; ``look`` (0 .. LOOKS-1) picks the textures."""
     t = _THICKNESS
     floor = _slab("floor", (2 * half_size, 2 * half_size, t), look, seed)
     objects = [SceneObject(floor, rigid(t=[0.0, 0.0, -FLOOR_GAP - t / 2]), 0)]

@@ -33,6 +33,7 @@ class Visibility:
     amodal_pixels: np.ndarray  # (N,) amodal pixel count inside the image
     canvas_pixels: np.ndarray  # (N,) amodal pixel count on the large canvas
     clipped: np.ndarray  # (N,) bool: the object reaches past the large canvas too
+    canvas_boxes: np.ndarray  # (N, 4) x, y, w, h of the whole amodal mask, image pixel coordinates
 
     @property
     def modal_pixels(self) -> np.ndarray:
@@ -132,6 +133,7 @@ def visibility(scene: Scene, frame: Frame, indices: list[int]) -> Visibility:
     amodal = amodal_masks(Scene(cam, objects, [], ambient=scene.ambient))
     canvas_pixels = amodal.reshape(len(objects), -1).sum(1).astype(np.int64)
     clipped = np.zeros(len(objects), bool)
+    boxes = np.array([mask_box(m) for m in amodal], np.int64).reshape(len(objects), 4)
     outside = []
     for k, obj in enumerate(objects):
         if not projected_inside(cam, world_vertices(obj)):
@@ -141,7 +143,21 @@ def visibility(scene: Scene, frame: Frame, indices: list[int]) -> Visibility:
         masks = amodal_masks(Scene(big, [objects[k] for k in outside], [], ambient=scene.ambient))
         for k, mask in zip(outside, masks, strict=True):
             canvas_pixels[k] = int(mask.sum())
+            boxes[k] = mask_box(mask, dx, dy)
             border = np.concatenate([mask[0], mask[-1], mask[:, 0], mask[:, -1]])
             clipped[k] = bool(border.any())
     amodal_pixels = amodal.reshape(len(objects), -1).sum(1).astype(np.int64)
-    return Visibility(modal, amodal, amodal_pixels, np.maximum(canvas_pixels, amodal_pixels), clipped)
+    return Visibility(modal, amodal, amodal_pixels, np.maximum(canvas_pixels, amodal_pixels), clipped, boxes)
+
+
+def mask_box(mask: np.ndarray, dx: int = 0, dy: int = 0) -> list[int]:
+    """x, y, w, h of a mask's pixels (BOP's box convention), shifted by (-dx, -dy); -1s if empty."""
+    ys, xs = np.nonzero(mask)
+    if len(xs) == 0:
+        return [-1, -1, -1, -1]
+    return [
+        int(xs.min()) - dx,
+        int(ys.min()) - dy,
+        int(xs.max() - xs.min() + 1),
+        int(ys.max() - ys.min() + 1),
+    ]
