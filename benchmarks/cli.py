@@ -117,6 +117,7 @@ def cmd_run(args: argparse.Namespace) -> int:
                 hparams,
                 **flags,
                 eval_dataset=args.eval_dataset,
+                threads=args.threads,
             )
             progress = TrainProgress(f"{args.method} {dataset} seed {seed}", quiet=args.quiet)
             try:
@@ -181,6 +182,8 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--method", required=True)
     p.add_argument("--dataset", help="a benchmark dataset (default: the method's default ones, else "
                    "every one it is registered for)")
+    p.add_argument("--threads", type=int, help="torch CPU threads (default: 1 for the 6D-pose benchmarks, "
+                   "whose many small operations run faster on one; else torch's default)")
     p.add_argument("--eval-dataset", help="6D pose: evaluate the test splits of this benchmark dataset "
                    "instead (e.g. --dataset mcms-pbr --eval-dataset mcms-occlusion)")
     p.add_argument("--preset", default="tiny", choices=("tiny", "small", "paper"))

@@ -63,6 +63,7 @@ class RunConfig:
     mr: bool = False  # meta-regularisation (the dataset's beta)
     dr: bool = False  # domain randomisation
     eval_dataset: str | None = None  # 6D pose: test on another benchmark dataset's test splits
+    threads: int | None = None  # torch CPU threads; default 1 for pose (small ops: faster), else torch's
 
     def flags(self) -> dict[str, bool]:
         return {f: bool(getattr(self, f)) for f in augmentations.FLAGS}
@@ -143,6 +144,26 @@ def run(cfg: RunConfig, resume: bool = False, log=print, progress=None) -> Path:
         raise UsageError(f"--steps must be at least 1, got {steps}")
     eval_every = cfg.eval_every or max(1, steps // 10)
     device = environment.resolve_device(cfg.device)
+    threads = cfg.threads if cfg.threads is not None else (1 if bench.kind == "pose" else None)
+    if threads is not None and threads < 1:
+        raise UsageError(f"--threads must be at least 1, got {threads}")
+    with _torch_threads(threads):
+        return _run(cfg, bench, entry, steps, eval_every, device, resume, log, progress)
+
+
+@contextmanager
+def _torch_threads(threads: int | None) -> Iterator[None]:
+    previous = torch.get_num_threads()
+    if threads is not None:
+        torch.set_num_threads(threads)
+    try:
+        yield
+    finally:
+        torch.set_num_threads(previous)
+
+
+def _run(cfg: RunConfig, bench: BenchmarkDataset, entry, steps: int, eval_every: int, device: str,
+         resume: bool, log, progress) -> Path:
     ckpt_dir = cfg.checkpoint_dir()
     if cfg.record_path().exists() and not resume:
         raise UsageError(f"{cfg.record_path()} exists; delete it or pass --resume")
@@ -242,7 +263,8 @@ def run(cfg: RunConfig, resume: bool = False, log=print, progress=None) -> Path:
         "recipe_version": dataset.card.recipe_version, "variant": dataset.card.config.get("variant"),
         "preset": cfg.preset, "fingerprint": dataset.card.fingerprint,
         "seed": cfg.seed, "config": {**method.hparams, "steps": steps, "eval_every": eval_every,
-                                     "best_step": state["best_step"], **aug.config},
+                                     "best_step": state["best_step"], "threads": torch.get_num_threads(),
+                                     **aug.config},
         "steps": steps, "metrics": metrics, "headline": bench.headline, "metric_info": metric_info,
         "train_seconds": round(state["train_seconds"], 3),
         "eval_seconds": round(time.perf_counter() - eval_start, 3),

@@ -23,6 +23,7 @@ def run(quick: bool = False) -> list[Figure]:
     from benchmarks.runner import ensure_dataset
     from generators.registry import resolve
 
+    torch.set_num_threads(1)  # as `mvbench run` does for the pose benchmarks
     bench = DATASETS.get("mcms-occlusion")
     task = PoseTask(bench, ensure_dataset(bench, "tiny", log=lambda m: None))
     steps = 3 if quick else 12
