@@ -122,3 +122,19 @@ def test_the_context_size_curve_scores_nested_contexts_on_fixed_targets(tmp_path
                                  axis=-1) for b in batches]
         assert curve["splits"]["test_cc"][i] == pytest.approx(float(np.concatenate(errors, None).mean()))
     assert record.get("clustering") is None  # context-mean has no task representation
+
+
+def test_a_pose_run_can_be_tested_on_another_variant(tmp_path, monkeypatch, shared_home):
+    monkeypatch.setenv("MVSUITE_HOME", str(shared_home))
+    entry = METHODS.get("gaml")
+    cfg = RunConfig("gaml", "mcms-pbr", steps=2, out=str(tmp_path / "runs"), hparams=dict(entry.smoke),
+                    eval_dataset="mcms-occlusion")
+    record = json.loads(run(cfg, log=lambda m: None).read_text())
+    occlusion = ensure_dataset(DATASETS.get("mcms-occlusion"), "tiny", log=lambda m: None)
+    assert record["eval_dataset"] == {"dataset": "mcms-occlusion", "fingerprint": occlusion.card.fingerprint}
+    assert record["fingerprint"] == DATASETS.get("mcms-pbr").fingerprints["tiny"]
+    assert set(record["per_category"]["test_cc"]) == set(occlusion.card.splits()["test_cc"]["categories"])
+    assert "mcms-pbr-on-mcms-occlusion" in str(cfg.record_path()) and record["config"]["threads"] == 1
+    with pytest.raises(UsageError, match="eval-dataset"):
+        run(RunConfig("cnp", "distractor", steps=1, out=str(tmp_path / "r2"), eval_dataset="mcms-pbr"),
+            log=lambda m: None)
