@@ -81,13 +81,14 @@ POSE_METRICS = ("add", "add_s", "add_or_add_s", "add_acc_0.1", "add_s_acc_0.1", 
 _MCMS_TINY = {"occlusion": "dc2b47f4c954134223e91348016f6a1e6fee6b5d69be38fe6fbd66b914d83c0e",
               "pbr": "181d56ccbf299aa1773ce08fe814233852f1b4455a6552c99483f2c30bb32179",
               "toy": "98ec3ec66311620c6c88740f523e79728458709a6128a0d385813f7eaeff04a3"}
+_MCMS_SMALL = {"occlusion": {"small": "84bbe193572ec424ebf0f4cbc5a5d5506a5f7d400289fdf6e702019a7250b0b7"}}
 for _variant, _config in (("occlusion", {"occlusion": 0.2}), ("pbr", {"variant": "pbr"}),
                           ("toy", {"variant": "toy"})):
     DATASETS.register(f"mcms-{_variant}", BenchmarkDataset(
         f"mcms-{_variant}", "mcms", inputs=("image", "depth"), label="R", label_kind="vector",
         metrics=POSE_METRICS, headline="add_or_add_s_acc_0.1", config=_config, kind="pose",
         context_range=(2, 8), eval_context=4, tasks_per_batch=4, input_size=(128, 96),
-        fingerprints={"tiny": _MCMS_TINY[_variant]}))
+        fingerprints={"tiny": _MCMS_TINY[_variant], **_MCMS_SMALL.get(_variant, {})}))
 # Letters, Bottles and the object-discovery sets register here as their recipes land.
 METHODS.register("context-mean", MethodEntry(
     "context-mean", "baselines.context_mean:ContextMean", datasets=("*",), steps=1))
