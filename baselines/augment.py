@@ -24,8 +24,9 @@ Choices the thesis leaves open, and why: the probability 1/2 per augmenter is th
 (``iaa.Sometimes(0.5)`` around each augmenter); their code draws the order at random per batch,
 here it is fixed (geometry first, so a dropped pixel stays dropped); their Affine and CropAndPad
 also draw the fill mode among constant, edge, reflect, symmetric and wrap, and their coarse
-dropout uses [0, 5 %] of the cells, where we follow the thesis' text (random value; random value
-or edge; 1-10 % of the image dropped either way).
+dropout uses [0, 5 %] of the cells, and their pose augmenters add gamma and blur beyond ShapeNet2D;
+in each case we follow the thesis' text (random value; random value or edge; 1-10 % of the image
+dropped either way; photometric augmenters on ShapeNet2D only).
 
 Geometric labels: a position label (Distractor's object centre, pixels ``(u, v)`` with the centre
 of pixel ``i`` at ``i``) must move with its image, and `PointMap.apply` moves it. The thesis' own
@@ -84,14 +85,17 @@ def warp(images: torch.Tensor, scale: torch.Tensor, shift: torch.Tensor, fill: t
          edge: torch.Tensor) -> torch.Tensor:
     """Images moved by x_out = scale * x_in + shift (normalised coordinates), bilinear; pixels from
     outside the source take ``fill`` (N,), or the nearest edge pixel where ``edge`` (N,) is true."""
-    n = images.shape[0]
+    n, _, h, w = images.shape
     theta = torch.zeros(n, 2, 3, dtype=images.dtype)
     theta[:, 0, 0], theta[:, 1, 1] = 1 / scale[:, 0], 1 / scale[:, 1]
     theta[:, :, 2] = -shift / scale
     grid = F.affine_grid(theta, list(images.shape), align_corners=False)
     out = F.grid_sample(images, grid, mode="bilinear", padding_mode="border", align_corners=False)
-    inside = (grid.abs() <= 1).all(-1)[:, None]
-    keep = inside | edge.view(n, 1, 1, 1)
+    # the map is separable: a pixel's source is inside iff its column's and its row's are
+    cols = ((2 * torch.arange(w, dtype=images.dtype) + 1) / w - 1 - shift[:, :1]) / scale[:, :1]
+    rows = ((2 * torch.arange(h, dtype=images.dtype) + 1) / h - 1 - shift[:, 1:]) / scale[:, 1:]
+    inside = (rows.abs() <= 1)[:, :, None] & (cols.abs() <= 1)[:, None, :]
+    keep = (inside | edge.view(n, 1, 1))[:, None]
     return torch.where(keep, out, fill.to(images.dtype).view(n, 1, 1, 1))
 
 
@@ -163,12 +167,13 @@ class DataAugmentation:
         rate = _uniform(g, n, *DROP)
         grid = _uniform(g, n, *COARSE)
         fine_mask = torch.rand(n, 1, h, w, generator=g) < rate.view(n, 1, 1, 1)
-        coarse_mask = torch.zeros(n, 1, h, w, dtype=torch.bool)
-        cells = torch.rand(n, 1, h, w, generator=g)  # one full-size draw: only its top-left part is used
-        for i in torch.nonzero(chosen & coarse).flatten().tolist():
-            gh, gw = max(3, round(float(grid[i]) * h)), max(3, round(float(grid[i]) * w))
-            small = (cells[i : i + 1, :, :gh, :gw] < rate[i]).float()
-            coarse_mask[i] = F.interpolate(small, size=(h, w), mode="nearest")[0].bool()
+        # coarse: a (gh, gw) grid of cells per image (its top-left part of one draw), upsampled nearest
+        gh = (grid * h).round().clamp_min(3).long()
+        gw = (grid * w).round().clamp_min(3).long()
+        cells = torch.rand(n, int(gh.max()), int(gw.max()), generator=g) < rate.view(n, 1, 1)
+        cy = (torch.arange(h)[None, :] * gh[:, None]) // h  # nearest: source cell floor(y * gh / h)
+        cx = (torch.arange(w)[None, :] * gw[:, None]) // w
+        coarse_mask = cells[torch.arange(n)[:, None, None], cy[:, :, None], cx[:, None, :]][:, None]
         mask = torch.where(coarse.view(n, 1, 1, 1), coarse_mask, fine_mask) & chosen.view(n, 1, 1, 1)
         return images.masked_fill(mask, 0.0)
 

@@ -8,8 +8,8 @@
 # RUNS (default runs/chapter3) holds the records and checkpoints, BOARD (default leaderboard) the
 # tables. Resumable: rerun the same command after an interruption; finished runs are kept (a
 # record's --steps must match), interrupted ones continue from their last checkpoint with the same
-# result, missing datasets are generated first. Step counts are sized so that one (method, dataset,
-# seed) trains in at most about 20 minutes on 2 CPU cores (benchmarks/PERF.md, "Chapter 3 grid").
+# result, missing datasets are generated first. 66 runs of about 15 minutes: some 17 hours on a
+# quiet 2-core machine, plus about 10 minutes to generate the four small datasets.
 set -euo pipefail
 runs=runs/chapter3
 board=leaderboard
@@ -20,15 +20,18 @@ extra=("$@")
 mvbench=${MVBENCH:-.venv/bin/mvbench}
 seeds=0,1,2
 
-# training steps per (method, dataset), from the measured speeds
-CNP_DISTRACTOR=1500
-MAML_DISTRACTOR=1200
-CNP_SHAPENET1D=1500
-MAML_SHAPENET1D=1200
-CNP_SHAPENET2D=3000
-MAML_SHAPENET2D=2500
-CNP_PASCAL1D=1500
-MAML_PASCAL1D=1200
+# Training steps per (method, dataset), overridable from the environment (e.g. CNP_SHAPENET2D=2000).
+# Sized from `mvbench perf --case grid` scaled to a quiet 2-core VM (benchmarks/PERF.md): about 15
+# minutes per run with validation and the final evaluation, so about 20 with the machine +-25 %.
+# Variants of one table train the same number of steps.
+CNP_DISTRACTOR=${CNP_DISTRACTOR:-900}
+MAML_DISTRACTOR=${MAML_DISTRACTOR:-700}
+CNP_SHAPENET1D=${CNP_SHAPENET1D:-900}
+MAML_SHAPENET1D=${MAML_SHAPENET1D:-700}
+CNP_SHAPENET2D=${CNP_SHAPENET2D:-4500}
+MAML_SHAPENET2D=${MAML_SHAPENET2D:-2700}
+CNP_PASCAL1D=${CNP_PASCAL1D:-650}
+MAML_PASCAL1D=${MAML_PASCAL1D:-650}
 
 run() {  # run DATASET STEPS mvbench-run-args...
     local dataset=$1 steps=$2

@@ -6,8 +6,9 @@ seconds per training step through the runner's path (episode loading, the augmen
 ``train_step``; after 20 untimed warm-up steps), one validation pass, and the final evaluation: the
 test splits, the error against context size (K = 1..25) and the clustering. A run of N steps then
 takes about N * step + 10 * validation + final evaluation. ``--quick`` uses the tiny presets and
-fewer steps. A calibration figure (CNP max on the ``training`` case's batch) says how loaded the
-machine was.
+fewer steps. Before each configuration a calibration figure (CNP max on the ``training`` case's
+batch, 11-12 tasks/s on a quiet 2-core VM) says how loaded the machine was, so that figures taken
+on a shared machine can be scaled to a quiet one.
 """
 
 from __future__ import annotations
@@ -90,14 +91,14 @@ def measure(dataset: str, method_name: str, overrides: dict, flags: tuple[str, .
 
 def run(quick: bool = False) -> list[Figure]:
     preset, steps = ("tiny", 5) if quick else ("small", 40)
-    figures = [Figure("grid calibration", "CNP (max) train_step, training case batch", calibration(),
-                      "tasks/s", "11-12 on a quiet machine")]
+    figures = []
     for dataset, method, overrides, flags in CONFIGS[:2] if quick else CONFIGS:
         name = method + "".join(f" {k}={v}" for k, v in overrides.items()) + "".join(f" +{f}" for f in flags)
         case = f"grid {dataset} ({preset}, {steps} steps after {WARM_UP})"
+        figures.append(Figure(case, f"{name}: calibration, CNP (max) on the training case", calibration(),
+                              "tasks/s", "11-12 on a quiet machine"))
         t = measure(dataset, method, overrides, flags, preset, steps)
         figures += [Figure(case, f"{name}: train step", t["step"], "s"),
                     Figure(case, f"{name}: validation pass", t["validation"], "s"),
                     Figure(case, f"{name}: final evaluation (tests, curve, clustering)", t["final"], "s")]
-    figures.append(Figure("grid calibration", "CNP (max) train_step, after", calibration(), "tasks/s"))
     return figures
