@@ -140,17 +140,7 @@ class TaskIndex:
     def pick(self, tasks: Sequence[int], k: int, t: int, rng: np.random.Generator) -> np.ndarray:
         """(B, K+T) row numbers: K context then T target rows of each task, drawn without
         replacement (targets repeat only when a task has fewer than K+T samples)."""
-        picks = []
-        for task in tasks:
-            rows = self.tasks[task]
-            if len(rows) < k + 1:
-                raise UsageError(f"task {self.task_keys[task]} has {len(rows)} samples; K={k} needs {k + 1}")
-            chosen = rng.permutation(rows)
-            targets = chosen[k : k + t]
-            if len(targets) < t:
-                targets = np.concatenate([targets, rng.choice(chosen[k:], t - len(targets))])
-            picks.append(np.concatenate([chosen[:k], targets]))
-        return np.stack(picks)
+        return np.stack([pick_rows(self.tasks[task], k, t, rng, self.task_keys[task]) for task in tasks])
 
     def episode(self, tasks: Sequence[int], k: int, t: int, rng: np.random.Generator) -> Episode:
         return self.load(self.pick(tasks, k, t, rng), k)
@@ -160,6 +150,18 @@ class TaskIndex:
         context, target = rows[:, :k], rows[:, k:]
         return Episode(self.images(context), self.labels[context], self.images(target), self.labels[target],
                        rows)
+
+
+def pick_rows(rows: np.ndarray, k: int, t: int, rng: np.random.Generator, key) -> np.ndarray:
+    """(K+T,) of one task's ``rows``: K context then T target rows, drawn without replacement
+    (targets repeat only when the task has fewer than K+T samples); ``key`` names it in errors."""
+    if len(rows) < k + 1:
+        raise UsageError(f"task {key} has {len(rows)} samples; K={k} needs {k + 1}")
+    chosen = rng.permutation(rows)
+    targets = chosen[k : k + t]
+    if len(targets) < t:
+        targets = np.concatenate([targets, rng.choice(chosen[k:], t - len(targets))])
+    return np.concatenate([chosen[:k], targets])
 
 
 def step_rng(seed: int, step: int) -> np.random.Generator:

@@ -23,7 +23,7 @@ import numpy as np
 import torch
 
 from baselines.gaml.batch import PoseBatch
-from benchmarks.episodes import EVAL_SEED, step_rng
+from benchmarks.episodes import EVAL_SEED, pick_rows, step_rng
 from generators import media
 from generators.dataset import Dataset
 from generators.errors import UsageError
@@ -164,16 +164,7 @@ class PoseIndex:
         self, tasks: Sequence[int], k: int, t: int, rng: np.random.Generator
     ) -> tuple[PoseBatch, np.ndarray]:
         """A PoseBatch of ``tasks`` with K context and T target images each, and the (B, K+T) rows."""
-        picks = []
-        for task in tasks:
-            rows = rng.permutation(self.tasks[task])
-            if len(rows) < k + 1:
-                raise UsageError(f"task {self.task_keys[task]} has {len(rows)} images; K={k} needs {k + 1}")
-            targets = rows[k : k + t]
-            if len(targets) < t:
-                targets = np.concatenate([targets, rng.choice(rows[k:], t - len(targets))])
-            picks.append(np.concatenate([rows[:k], targets]))
-        picks = np.stack(picks)
+        picks = np.stack([pick_rows(self.tasks[task], k, t, rng, self.task_keys[task]) for task in tasks])
         samples = [[self.sample(int(r), rng) for r in rows] for rows in picks]
 
         def stack(name: str, part: slice) -> torch.Tensor:

@@ -36,8 +36,6 @@ from __future__ import annotations
 import json
 import math
 import os
-import shutil
-import tempfile
 from collections.abc import Callable, Iterable
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -48,6 +46,7 @@ import numpy as np
 from generators.dataset import Dataset
 from generators.errors import UsageError
 from generators.registry import resolve
+from generators.storage import staged_folder
 
 DEPTH_SCALES = (0.1, 1.0, 10.0)  # mm per depth unit; the finest that holds an image's farthest pixel
 BOP_SPLITS = {"train": ("train", None), "val_ic": ("val", "ic"), "test_ic": ("test", "ic"),
@@ -100,12 +99,7 @@ def export_bop(dataset: Dataset, out: str | os.PathLike[str], splits: Iterable[s
         raise UsageError(f"{target} exists and is not an empty folder")
     objects, scene_keys = _catalogue(dataset)
     obj_ids = {key: i + 1 for i, key in enumerate(sorted(objects))}
-    try:
-        target.parent.mkdir(parents=True, exist_ok=True)
-        staging = Path(tempfile.mkdtemp(prefix=".tmp-bop-", dir=target.parent))
-    except OSError as exc:
-        raise UsageError(f"cannot write {target}: {exc.strerror}") from exc
-    try:
+    with staged_folder(target, ".tmp-bop-") as staging:
         writer = _Writer(staging, obj_ids, scene_keys, progress)
         for split in chosen:
             writer.write_split(dataset, split)
@@ -117,12 +111,6 @@ def export_bop(dataset: Dataset, out: str | os.PathLike[str], splits: Iterable[s
             _write_json(staging / name, targets)
         params = dataset_params_md(target.name, writer, used)
         (staging / "dataset_params.md").write_text(params)
-        if target.exists():
-            target.rmdir()
-        staging.rename(target)
-    except BaseException:
-        shutil.rmtree(staging, ignore_errors=True)
-        raise
     scenes = sum(len(s) for s in writer.scenes.values())
     return BopExport(images=writer.images, scenes=scenes, models=len(used))
 

@@ -8,8 +8,11 @@ from __future__ import annotations
 
 import contextlib
 import os
+import shutil
+import tempfile
 import uuid
 from collections.abc import Iterator
+from pathlib import Path
 
 import pyarrow.fs as pafs
 
@@ -112,3 +115,25 @@ def _fsync(path: str) -> None:
         os.fsync(fd)
     finally:
         os.close(fd)
+
+
+@contextlib.contextmanager
+def staged_folder(target: os.PathLike[str] | str, prefix: str = ".tmp-") -> Iterator[Path]:
+    """A temporary folder next to ``target`` (a local path) that is renamed to ``target`` when the
+    block ends, or removed if it raises: a folder of exports appears whole or not at all. An
+    existing ``target`` must be empty (the caller checks); a folder that cannot be made there is
+    a UsageError."""
+    target = Path(target)
+    try:
+        target.parent.mkdir(parents=True, exist_ok=True)
+        staging = Path(tempfile.mkdtemp(prefix=prefix, dir=target.parent))
+    except OSError as exc:
+        raise UsageError(f"cannot write {target}: {exc.strerror}") from exc
+    try:
+        yield staging
+        if target.exists():
+            target.rmdir()
+        staging.rename(target)
+    except BaseException:
+        shutil.rmtree(staging, ignore_errors=True)
+        raise

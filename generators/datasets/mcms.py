@@ -430,7 +430,7 @@ class MCMS(Recipe):
         )
         if config.multi:
             for name in splits:
-                if len(_distractor_pool(config, name, splits)) < 1:
+                if len({c for c, _ in _distractor_pool(config, name, splits)}) < 2:
                     raise UsageError(
                         f"split {name} has no objects of another category for the other "
                         "four objects of a scene; give it more categories"
@@ -468,17 +468,16 @@ class MCMS(Recipe):
         return annotate(image, row)
 
     def info(self, dataset) -> list[str]:
-        lines = ["", "queried object (per split): occlusion and truncation ranges, retries spent"]
+        """The queried object's occlusion and truncation ranges per split (the retries spent are
+        the card's totals, which `mvgen info` shows already)."""
+        lines = ["", "queried object (per split): occlusion and truncation ranges"]
         for split in dataset.splits:
-            table = dataset.read_table(split, ["occlusion", "truncation", "camera_retries", "scene_retries"])
+            table = dataset.read_table(split, ["occlusion", "truncation"])
             occ = np.array([v[0] for v in table.column("occlusion").to_pylist()])
             trunc = np.array([v[0] for v in table.column("truncation").to_pylist()])
-            cam = int(sum(table.column("camera_retries").to_pylist()))
-            scn = int(sum(table.column("scene_retries").to_pylist()))
             lines.append(
                 f"  {split:<8} occlusion {occ.min():.3f}-{occ.max():.3f} (mean {occ.mean():.3f}), "
-                f"truncation {trunc.min():.3f}-{trunc.max():.3f}; camera redraws {cam}, "
-                f"scene rebuilds {scn}"
+                f"truncation {trunc.min():.3f}-{trunc.max():.3f}"
             )
         return lines
 

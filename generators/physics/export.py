@@ -3,13 +3,12 @@
 from __future__ import annotations
 
 import os
-import shutil
-import tempfile
 from pathlib import Path
 
 from generators.dataset import Dataset
 from generators.errors import UsageError
 from generators.registry import resolve
+from generators.storage import staged_folder
 
 
 def export_assets(dataset: Dataset, out: str | os.PathLike[str]) -> int:
@@ -29,10 +28,8 @@ def export_assets(dataset: Dataset, out: str | os.PathLike[str]) -> int:
     if target.exists() and any(target.iterdir()):
         raise UsageError(f"{target} exists and is not empty")
     config = recipe.Config.from_dict(card.config)
-    target.parent.mkdir(parents=True, exist_ok=True)
-    staging = Path(tempfile.mkdtemp(prefix=".tmp-export-", dir=target.parent))
-    try:
-        count = 0
+    count = 0
+    with staged_folder(target, ".tmp-export-") as staging:
         for split, objects in recipe.splits(config).items():
             for category, instance in objects:
                 obj = recipe.make_object(category, instance, config.asset_seed, config.homogeneous)
@@ -41,10 +38,4 @@ def export_assets(dataset: Dataset, out: str | os.PathLike[str]) -> int:
                 path.parent.mkdir(parents=True, exist_ok=True)
                 path.write_text(text)
                 count += 1
-        if target.exists():
-            target.rmdir()
-        staging.rename(target)
-    except BaseException:
-        shutil.rmtree(staging, ignore_errors=True)
-        raise
     return count

@@ -10,9 +10,6 @@ uses the cube's own coefficient.
 
 from __future__ import annotations
 
-import contextlib
-import os
-import sys
 import tempfile
 from pathlib import Path
 
@@ -50,14 +47,12 @@ class LetterSim:
 
     def __init__(self, letter: Letter, pose: tuple[float, float, float] = (0.0, 0.0, 0.0),
                  camera: OverheadCamera | None = None, finger_force: float = FINGER_FORCE) -> None:
-        import pybullet
-        from pybullet_utils.bullet_client import BulletClient
+        from generators.physics.bullet import direct_client
 
         self.letter = letter
         self.camera = camera or OverheadCamera()
         self.finger_force = finger_force
-        with _quiet_stdout():  # pybullet's C code prints "argv[0]=" on every connect
-            self.p = p = BulletClient(pybullet.DIRECT)
+        self.p = p = direct_client()
         p.setGravity(0, 0, -9.81)
         p.setTimeStep(DT)
         p.setPhysicsEngineParameter(numSolverIterations=SOLVER_ITERATIONS)
@@ -176,18 +171,3 @@ class LetterSim:
 
     def close(self) -> None:
         self.p.disconnect()
-
-
-@contextlib.contextmanager
-def _quiet_stdout():
-    """Silence file descriptor 1 (C-level prints) for the duration."""
-    sys.stdout.flush()
-    fd = 1  # the process's stdout, whatever Python-level wrapper sys.stdout is
-    saved, devnull = os.dup(fd), os.open(os.devnull, os.O_WRONLY)
-    try:
-        os.dup2(devnull, fd)
-        yield
-    finally:
-        os.dup2(saved, fd)
-        os.close(saved)
-        os.close(devnull)

@@ -11,9 +11,6 @@ above the other in z so that they never start in contact; the world runs until e
 
 from __future__ import annotations
 
-import contextlib
-import os
-import sys
 from collections.abc import Sequence
 from typing import TYPE_CHECKING
 
@@ -30,20 +27,6 @@ REST_SPEED = 0.01  # m/s and rad/s below which a body counts as resting
 REST_STEPS = 30  # ... for this many consecutive steps
 FRICTION = 0.6
 DENSITY = 300.0  # kg/m^3: light objects settle as fast as heavy ones; only the ratio matters here
-
-
-@contextlib.contextmanager
-def _quiet_stdout():
-    """pybullet's C code prints on every connect; silence file descriptor 1 while it does."""
-    sys.stdout.flush()
-    saved = os.dup(1)
-    try:
-        with open(os.devnull, "w") as devnull:
-            os.dup2(devnull.fileno(), 1)
-        yield
-    finally:
-        os.dup2(saved, 1)
-        os.close(saved)
 
 
 def _quaternion(R: np.ndarray) -> list[float]:
@@ -86,11 +69,9 @@ def settle(
     """Drop ``assets`` at the (N, 2) positions ``xy`` onto a floor at z = 0 and simulate until they
     rest. ``upright[i]`` keeps object i's canonical up (a random yaw only) instead of a random
     orientation."""
-    import pybullet
-    from pybullet_utils.bullet_client import BulletClient
+    from generators.physics.bullet import direct_client
 
-    with _quiet_stdout():
-        p = BulletClient(pybullet.DIRECT)
+    p = direct_client()
     try:
         p.setGravity(0, 0, -9.81)
         p.setTimeStep(DT)

@@ -131,7 +131,8 @@ def visibility(scene: Scene, frame: Frame, indices: list[int]) -> Visibility:
     objects = [scene.objects[i] for i in indices]
     modal = np.stack([frame.instance == obj.instance_id for obj in objects])
     amodal = amodal_masks(Scene(cam, objects, [], ambient=scene.ambient))
-    canvas_pixels = amodal.reshape(len(objects), -1).sum(1).astype(np.int64)
+    amodal_pixels = amodal.reshape(len(objects), -1).sum(1).astype(np.int64)
+    canvas_pixels = amodal_pixels.copy()  # the canvas passes below replace those of cut objects
     clipped = np.zeros(len(objects), bool)
     boxes = np.array([mask_box(m) for m in amodal], np.int64).reshape(len(objects), 4)
     outside = []
@@ -146,7 +147,6 @@ def visibility(scene: Scene, frame: Frame, indices: list[int]) -> Visibility:
             boxes[k] = mask_box(mask, dx, dy)
             border = np.concatenate([mask[0], mask[-1], mask[:, 0], mask[:, -1]])
             clipped[k] = bool(border.any())
-    amodal_pixels = amodal.reshape(len(objects), -1).sum(1).astype(np.int64)
     return Visibility(modal, amodal, amodal_pixels, np.maximum(canvas_pixels, amodal_pixels), clipped, boxes)
 
 
