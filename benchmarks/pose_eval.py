@@ -14,7 +14,6 @@ from baselines.api import Method
 from benchmarks.metrics import pose
 from benchmarks.pose_episodes import PoseIndex, eval_pose_batches
 
-POSE_METRICS = ("add", "add_s", "add_or_add_s", "add_acc_0.1", "add_s_acc_0.1", "add_or_add_s_acc_0.1")
 HIGHER = {
     "add": False,
     "add_s": False,
@@ -22,6 +21,7 @@ HIGHER = {
     "add_acc_0.1": True,
     "add_s_acc_0.1": True,
     "add_or_add_s_acc_0.1": True,
+    "kp_l1": False,
 }
 LABELS = {
     "add": "ADD (m)",
@@ -30,6 +30,7 @@ LABELS = {
     "add_acc_0.1": "ADD-0.1d",
     "add_s_acc_0.1": "ADD-S-0.1d",
     "add_or_add_s_acc_0.1": "ADD(-S)-0.1d",
+    "kp_l1": "KP L1 (m)",
 }
 
 
@@ -49,8 +50,13 @@ def per_image_errors(
 
 
 def summarise(errors: dict[str, np.ndarray]) -> dict[str, float]:
+    """The metrics of a set of images; ``kp_l1`` where the method reports offset errors (the mean
+    over the images that have points on the object)."""
     d = errors["diameter"]
-    return {
+    extra = {}
+    if "kp_l1" in errors and np.isfinite(errors["kp_l1"]).any():
+        extra["kp_l1"] = float(np.nanmean(errors["kp_l1"]))
+    return extra | {
         "add": float(errors["add"].mean()),
         "add_s": float(errors["add_s"].mean()),
         "add_or_add_s": float(errors["add_or_add_s"].mean()),
@@ -63,16 +69,25 @@ def summarise(errors: dict[str, np.ndarray]) -> dict[str, float]:
 def evaluate_pose(
     method: Method, index: PoseIndex, context: int, tasks_per_batch: int, device: str
 ) -> tuple[dict[str, float], dict[str, dict[str, float]]]:
-    """(metrics over the split, metrics per category) of ``method`` on the fixed episodes."""
+    """(metrics over the split, metrics per category) of ``method`` on the fixed episodes; with the
+    keypoint-offset L1 error (``kp_l1``) where the method has ``predict_with_offset_error``."""
     by_category: dict[str, list[dict[str, np.ndarray]]] = {}
+    joint = getattr(method, "predict_with_offset_error", None)
     with torch.no_grad():
         for batch, tasks in eval_pose_batches(index, context, tasks_per_batch):
-            pred = method.predict(batch.to(device)).cpu().double().numpy()
+            if joint is None:
+                pred, l1 = method.predict(batch.to(device)), None
+            else:
+                pred, l1 = joint(batch.to(device))
+                l1 = l1.cpu().double().numpy()
+            pred = pred.cpu().double().numpy()
             R_gt, t_gt = batch.target_R.double().numpy(), batch.target_t.double().numpy()
             for b, task in enumerate(tasks):
                 R = pred[b, :, :9].reshape(-1, 3, 3)
                 t = pred[b, :, 9:12]
                 errors = per_image_errors(index, task, R, t, R_gt[b], t_gt[b])
+                if l1 is not None:
+                    errors["kp_l1"] = l1[b]
                 by_category.setdefault(index.task_keys[task][0], []).append(errors)
 
     def merged(parts: list[dict[str, np.ndarray]]) -> dict[str, np.ndarray]:

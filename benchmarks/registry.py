@@ -37,6 +37,9 @@ class BenchmarkDataset:
     points: int = 256  # pose: seed points sampled per image
     input_size: tuple[int, int] | None = None  # pose: (W, H) the RGB input is resized to (None: as stored)
     images_per_task: int = 12  # pose: images drawn per object in a training batch (thesis: 12)
+    # breaks ties of the headline in model selection on val_ic (pose: ADD(-S)-0.1d is 0 for every
+    # checkpoint until rotations are learnt, and the first would win every tie)
+    tiebreak: str | None = None
 
 
 @dataclass(frozen=True)
@@ -77,7 +80,8 @@ DATASETS.register("pascal1d", BenchmarkDataset(
 # The 6D-pose benchmarks (chapter 4) on MCMS: a task is one queried object; 2-8 of its 12 images of a
 # training batch are the context (Sec. 4.5.3), evaluation uses 4. The thesis samples 18 objects per
 # iteration; 4 here, for a CPU (see benchmarks/PERF.md).
-POSE_METRICS = ("add", "add_s", "add_or_add_s", "add_acc_0.1", "add_s_acc_0.1", "add_or_add_s_acc_0.1")
+POSE_METRICS = ("add", "add_s", "add_or_add_s", "add_acc_0.1", "add_s_acc_0.1", "add_or_add_s_acc_0.1",
+                "kp_l1")
 _MCMS_TINY = {"occlusion": "dc2b47f4c954134223e91348016f6a1e6fee6b5d69be38fe6fbd66b914d83c0e",
               "pbr": "181d56ccbf299aa1773ce08fe814233852f1b4455a6552c99483f2c30bb32179",
               "toy": "98ec3ec66311620c6c88740f523e79728458709a6128a0d385813f7eaeff04a3"}
@@ -86,7 +90,8 @@ for _variant, _config in (("occlusion", {"occlusion": 0.2}), ("pbr", {"variant":
                           ("toy", {"variant": "toy"})):
     DATASETS.register(f"mcms-{_variant}", BenchmarkDataset(
         f"mcms-{_variant}", "mcms", inputs=("image", "depth"), label="R", label_kind="vector",
-        metrics=POSE_METRICS, headline="add_or_add_s_acc_0.1", config=_config, kind="pose",
+        metrics=POSE_METRICS, headline="add_or_add_s_acc_0.1", tiebreak="add_or_add_s", config=_config,
+        kind="pose",
         context_range=(2, 8), eval_context=4, tasks_per_batch=4, input_size=(128, 96),
         fingerprints={"tiny": _MCMS_TINY[_variant], **_MCMS_SMALL.get(_variant, {})}))
 # Letters, Bottles and the object-discovery sets register here as their recipes land.

@@ -112,6 +112,14 @@ def _better(new: float, old: float | None, higher: bool) -> bool:
     return old is None or (new > old if higher else new < old)
 
 
+def _better_checkpoint(new: tuple[float, float | None], old: tuple[float | None, float | None],
+                       higher: tuple[bool, bool]) -> bool:
+    """Model selection on val_ic: a better headline, or the same headline and a better tiebreak."""
+    if old[0] is None or new[0] != old[0]:
+        return _better(new[0], old[0], higher[0])
+    return new[1] is not None and _better(new[1], old[1], higher[1])
+
+
 @contextmanager
 def _stop_on_signals() -> Iterator[dict[str, bool]]:
     flag = {"stop": False}
@@ -206,7 +214,9 @@ def _run(cfg: RunConfig, bench: BenchmarkDataset, entry, steps: int, eval_every:
         method: Method = method_class(spec, hparams, cfg.seed, device)
     except ValueError as exc:  # an unknown or invalid hyperparameter
         raise UsageError(f"{cfg.method}: {exc}") from exc
-    higher = task.metric_info()[bench.headline]["higher_is_better"]
+    info = task.metric_info()
+    higher = info[bench.headline]["higher_is_better"]
+    tie_higher = info[bench.tiebreak]["higher_is_better"] if bench.tiebreak else True
 
     state: dict[str, Any] = {"step": 0, "best_score": None, "best_step": None, "train_seconds": 0.0}
     last, best = ckpt_dir / "last.pt", ckpt_dir / "best.pt"
@@ -233,9 +243,12 @@ def _run(cfg: RunConfig, bench: BenchmarkDataset, entry, steps: int, eval_every:
                 if progress is not None:
                     progress.advance(losses)
                 if state["step"] % eval_every == 0 or state["step"] == steps:
-                    value = task.evaluate(method, "val_ic", device)[bench.headline]
-                    if _better(value, state["best_score"], higher):
-                        state["best_score"], state["best_step"] = value, state["step"]
+                    scores = task.evaluate(method, "val_ic", device)
+                    value = (scores[bench.headline], scores.get(bench.tiebreak) if bench.tiebreak else None)
+                    if _better_checkpoint(value, (state["best_score"], state.get("best_tiebreak")),
+                                          (higher, tie_higher)):
+                        state["best_score"], state["best_tiebreak"] = value
+                        state["best_step"] = state["step"]
                         _save(best, {"method": method.state_dict()})
                 if flag["stop"]:
                     state["train_seconds"] = time.perf_counter() - started

@@ -134,6 +134,15 @@ class KeypointPoseMethod(Method):
     @torch.no_grad()
     def predict(self, batch: PoseBatch) -> torch.Tensor:
         """Poses (B, T, 12): R row-major, then t (metres)."""
+        return self.predict_with_offset_error(batch)[0]
+
+    @torch.no_grad()
+    def predict_with_offset_error(self, batch: PoseBatch) -> tuple[torch.Tensor, torch.Tensor]:
+        """Poses (B, T, 12) and each target's keypoint-offset L1 error (B, T), NaN for an image with no
+        point on the object: the training loss's L1 (sum over xyz, mean over the 9 keypoints) of
+        the offsets predicted at the object's true points, averaged over them (metres); the thesis'
+        "L1 Loss" columns (Tables 4.3, 4.4, 4.6), which measure the offsets apart from segmentation
+        and voting."""
         batch = batch.to(self.device)
         self.net.eval()
         features, z_kp = self._prediction_set(batch)
@@ -148,8 +157,16 @@ class KeypointPoseMethod(Method):
         offsets = features.new_zeros(*prob.shape, KEYPOINTS, 3)
         offsets[run] = self.net.offsets(features, run, z_kp, batch.keypoints)
         keypoints = batch.keypoints[:, None].expand(*prob.shape[:2], KEYPOINTS, 3)
-        return pose_from_offsets(batch.target_points, offsets, weights, keypoints,
-                                 self.hparams["vote_bandwidth"], self.hparams["vote_kernel"])
+        poses = pose_from_offsets(batch.target_points, offsets, weights, keypoints,
+                                  self.hparams["vote_bandwidth"], self.hparams["vote_kernel"])
+        on = batch.target_seg > 0.5
+        b, t = on.shape[:2]
+        image = torch.arange(b * t, device=on.device).view(b, t, 1).expand(on.shape)[on]
+        error = (self.net.offsets(features, on, z_kp, batch.keypoints) - batch.target_offsets[on]).abs()
+        per_point = error.sum(-1).mean(-1)
+        total = per_point.new_zeros(b * t).index_add(0, image, per_point)
+        count = per_point.new_zeros(b * t).index_add(0, image, torch.ones_like(per_point))
+        return poses, (total / count).view(b, t)  # 0 / 0: NaN where an image has no object point
 
     def state_dict(self) -> dict[str, Any]:
         return {"net": self.net.state_dict(), "opt": self.opt.state_dict(), "steps": self.steps,

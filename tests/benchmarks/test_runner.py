@@ -138,3 +138,16 @@ def test_a_pose_run_can_be_tested_on_another_variant(tmp_path, monkeypatch, shar
     with pytest.raises(UsageError, match="eval-dataset"):
         run(RunConfig("cnp", "distractor", steps=1, out=str(tmp_path / "r2"), eval_dataset="mcms-pbr"),
             log=lambda m: None)
+
+
+def test_model_selection_breaks_headline_ties_with_the_tiebreak_metric():
+    from benchmarks.runner import _better_checkpoint
+
+    up_down = (True, False)  # accuracy: higher is better; ADD in metres: lower is better
+    assert _better_checkpoint((0.0, 0.2), (None, None), up_down)  # the first checkpoint
+    assert _better_checkpoint((0.0, 0.15), (0.0, 0.2), up_down)  # same accuracy, smaller ADD
+    assert not _better_checkpoint((0.0, 0.25), (0.0, 0.2), up_down)
+    assert _better_checkpoint((0.1, 0.3), (0.0, 0.2), up_down)  # the headline decides first
+    assert not _better_checkpoint((0.0, 0.1), (0.1, 0.2), up_down)
+    assert not _better_checkpoint((0.5, None), (0.5, None), (True, True))  # no tiebreak: the first wins
+    assert DATASETS.get("mcms-occlusion").tiebreak == "add_or_add_s"

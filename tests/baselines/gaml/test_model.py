@@ -134,3 +134,25 @@ def test_training_updates_every_parameter_end_to_end(cls, hparams):
     frozen = [name for name, p in method.net.named_parameters() if torch.equal(p, before[name])]
     assert not frozen
     assert (method.net.encoder is None) == (cls is FFB6DLite)
+
+
+@pytest.mark.parametrize(("cls", "hparams"), METHODS[:2] + METHODS[3:], ids=IDS[:2] + IDS[3:])
+def test_the_offset_error_is_the_l1_of_the_offsets_at_the_true_object_points(cls, hparams):
+    method = cls(hparams={**TINY, **hparams})
+    batch = box_batch(torch.Generator().manual_seed(3), tasks=2, k=2, t=3)
+    seg = batch.target_seg.clone()
+    seg[1, 2] = 0  # an image with no point on the object has no offset error
+    batch = replace(batch, target_seg=seg)
+    poses, error = method.predict_with_offset_error(batch)
+    assert torch.equal(poses, method.predict(batch))
+    assert error.shape == (2, 3) and torch.isnan(error[1, 2]) and torch.isfinite(error.flatten()[:5]).all()
+    with torch.no_grad():
+        features, z = method._prediction_set(batch)
+        every = torch.ones(seg.shape, dtype=torch.bool)
+        offsets = method.net.offsets(features, every, z, batch.keypoints).view(*seg.shape, 9, 3)
+    on = seg[0, 1] > 0.5
+    expected = (offsets[0, 1][on] - batch.target_offsets[0, 1][on]).abs().sum(-1).mean()
+    assert torch.allclose(error[0, 1], expected, atol=1e-6)
+    # and it is 0 when the predicted offsets are the true ones
+    exact = replace(batch, target_offsets=offsets)
+    assert torch.allclose(method.predict_with_offset_error(exact)[1].nan_to_num(0.0), torch.zeros(2, 3), atol=1e-6)
