@@ -135,6 +135,14 @@ def test_a_pose_run_can_be_tested_on_another_variant(tmp_path, monkeypatch, shar
     assert record["fingerprint"] == DATASETS.get("mcms-pbr").fingerprints["tiny"]
     assert set(record["per_category"]["test_cc"]) == set(occlusion.card.splits()["test_cc"]["categories"])
     assert "mcms-pbr-on-mcms-occlusion" in str(cfg.record_path()) and record["config"]["threads"] == 1
+    assert record["metrics"]["test_cc"]["kp_l1"] > 0
+    # the diagnostics script reads the run back: with the true segmentation and offsets the voting
+    # and the rigid fit give the true pose, so every image passes ADD(-S)-0.1d
+    from scripts.pose_diagnostics import diagnose
+
+    report = diagnose(cfg.record_path(), "test_cc")
+    assert report["both true"][0] < 1e-4 and report["both true"][1] == 1.0
+    assert 0 <= report["seg_precision"] <= 1 and report["zero_offset_error"].shape == (9,)
     with pytest.raises(UsageError, match="eval-dataset"):
         run(RunConfig("cnp", "distractor", steps=1, out=str(tmp_path / "r2"), eval_dataset="mcms-pbr"),
             log=lambda m: None)
