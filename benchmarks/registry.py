@@ -85,7 +85,8 @@ POSE_METRICS = ("add", "add_s", "add_or_add_s", "add_acc_0.1", "add_s_acc_0.1", 
 _MCMS_TINY = {"occlusion": "dc2b47f4c954134223e91348016f6a1e6fee6b5d69be38fe6fbd66b914d83c0e",
               "pbr": "181d56ccbf299aa1773ce08fe814233852f1b4455a6552c99483f2c30bb32179",
               "toy": "98ec3ec66311620c6c88740f523e79728458709a6128a0d385813f7eaeff04a3"}
-_MCMS_SMALL = {"occlusion": {"small": "84bbe193572ec424ebf0f4cbc5a5d5506a5f7d400289fdf6e702019a7250b0b7"}}
+_MCMS_SMALL = {"occlusion": {"small": "84bbe193572ec424ebf0f4cbc5a5d5506a5f7d400289fdf6e702019a7250b0b7"},
+               "pbr": {"small": "ab9c95fe061132c354794f8f9912b01a168d647ee3e9f1f5db26149d18ae6710"}}
 for _variant, _config in (("occlusion", {"occlusion": 0.2}), ("pbr", {"variant": "pbr"}),
                           ("toy", {"variant": "toy"})):
     DATASETS.register(f"mcms-{_variant}", BenchmarkDataset(
@@ -119,10 +120,11 @@ METHODS.register("maml", MethodEntry(
 POSE = ("mcms-occlusion", "mcms-pbr", "mcms-toy")
 # On a CPU the three pose methods share 64-wide layers (the thesis' Table 4.7 has 128: --hparam
 # hidden=128), so that they differ in the decoder only. Steps: tiny is a quick look (the demo), small
-# trains in about 30 minutes on 2 cores (benchmarks/PERF.md).
+# is what the published chapter-4 records ran (about 9 minutes with two runs sharing 2 cores, the
+# best checkpoint at steps 600-1000 of 1,000: benchmarks/PERF.md, leaderboard/chapter4.md).
 _POSE_DEFAULTS = {"hidden": 64}
 _POSE_SMOKE = {"hidden": 16, "feature_dim": 8, "width": 4, "point_width": 8, "kp_points": 8}
-_POSE_STEPS = {"tiny": 60, "small": 2000}
+_POSE_STEPS = {"tiny": 60, "small": 1000}
 for _name, _ref, _extra in (("gaml", "baselines.gaml.method:GAML", {}),
                             ("vanilla-ml", "baselines.gaml.method:GAML", {"decoder": "vanilla-ml"}),
                             ("ffb6d-lite", "baselines.gaml.method:FFB6DLite", {})):

@@ -4,7 +4,8 @@ and best checkpoint, on one split's fixed evaluation episodes:
 - segmentation: precision and recall of the points predicted on the queried object;
 - offsets: the mean distance (m) between predicted and true offsets to each of the 9 keypoints at
   the object's true points, beside the same for predicting no offset at all (the floor a network
-  that learnt nothing beats only by a constant); the last keypoint is the object's centre;
+  that learnt nothing beats only by a constant); the last keypoint is the object's centre; and
+  the record's ``kp_l1`` (L1 over xyz, mean over keypoints) of predicting no offset;
 - ADD(-S) and ADD(-S)-0.1d of the run's poses, and with parts replaced by the truth: true
   segmentation (predicted offsets), true offsets (predicted segmentation), both;
 - the translation error (m) of the run's poses.
@@ -36,6 +37,11 @@ from leaderboard.records import load_record
 RUN_KEYS = ("best_step", "eval_every", "steps", "threads")  # the runner's, not the method's
 
 
+def _per_image_mean(values: torch.Tensor, on: torch.Tensor) -> np.ndarray:
+    """Mean of (B, T, M) ``values`` over each image's points where ``on`` holds -> (B*T,), NaN if none."""
+    return ((values * on).sum(-1) / on.sum(-1)).flatten().numpy()
+
+
 def diagnose(record_path: Path, split: str) -> dict[str, object]:
     record = load_record(record_path)
     bench = DATASETS.get(record.dataset)
@@ -49,7 +55,7 @@ def diagnose(record_path: Path, split: str) -> dict[str, object]:
                           record.preset, log=lambda m: None)
     index = PoseIndex(data, split, bench.points, size=bench.input_size)
     counts = np.zeros(3)  # true positives, predicted, true
-    offset_error, zero_error, translation = [], [], []
+    offset_error, zero_error, zero_l1, translation = [], [], [], []
     scores: dict[str, list[np.ndarray]] = {k: [] for k in ("run", "true seg", "true offsets", "both true")}
     with torch.no_grad():
         for batch, tasks in eval_pose_batches(index, bench.eval_context, bench.tasks_per_batch):
@@ -60,6 +66,7 @@ def diagnose(record_path: Path, split: str) -> dict[str, object]:
             offsets = method.net.offsets(features, true, z, batch.keypoints)
             offset_error.append((offsets - batch.target_offsets[true]).norm(dim=-1).numpy())
             zero_error.append(batch.target_offsets[true].norm(dim=-1).numpy())
+            zero_l1.append(_per_image_mean(batch.target_offsets.abs().sum(-1).mean(-1), true))
             every = torch.zeros(*true.shape, KEYPOINTS, 3)
             every[true] = offsets
             keypoints = batch.keypoints[:, None].expand(*true.shape[:2], KEYPOINTS, 3)
@@ -83,6 +90,7 @@ def diagnose(record_path: Path, split: str) -> dict[str, object]:
         "seg_precision": counts[0] / max(counts[1], 1), "seg_recall": counts[0] / max(counts[2], 1),
         "offset_error": np.concatenate(offset_error).mean(0),
         "zero_offset_error": np.concatenate(zero_error).mean(0),
+        "zero_offset_l1": float(np.nanmean(np.concatenate(zero_l1))),
         "translation_error": float(np.concatenate(translation).mean()),
     }
     for name, parts in scores.items():
@@ -106,6 +114,7 @@ def main(argv: list[str] | None = None) -> int:
         print(f"  segmentation: precision {d['seg_precision']:.3f}, recall {d['seg_recall']:.3f}")
         print("  offset error per keypoint (m):", " ".join(f"{v:.3f}" for v in d["offset_error"]))
         print("  with no offset at all (m):    ", " ".join(f"{v:.3f}" for v in d["zero_offset_error"]))
+        print(f"  KP L1 of predicting no offset (m): {d['zero_offset_l1']:.4f}")
         print(f"  translation error (m): {d['translation_error']:.3f}")
         for name in ("run", "true seg", "true offsets", "both true"):
             add, acc = d[name]

@@ -1,19 +1,19 @@
 #!/usr/bin/env bash
 # The 6D-pose reproduction of the thesis' chapter 4 (issue #10) at the `small` preset with 3 seeds,
 # then the leaderboard: GAML, Vanilla-ML and ffb6d-lite on Occlusion-MCMS (Tables 4.3/4.6, per
-# category and averaged), the k = 3 ablation of GAML's keypoint graph (Table 4.8), and, with
-# PBR=1, the cross-dataset setting: trained on PBR-MCMS, tested on Occlusion-MCMS (Table 4.6).
+# category and averaged), the k = 3 ablation of GAML's keypoint graph (Table 4.8), and the
+# cross-dataset setting: trained on PBR-MCMS, tested on Occlusion-MCMS (Table 4.6; PBR=0 skips it).
 #
 #   bash scripts/reproduce_chapter4.sh [RUNS [BOARD]] [-- extra mvbench run flags, e.g. --device cuda]
 #
 # RUNS (default runs/chapter4) holds the records and checkpoints, BOARD (default leaderboard) the
 # tables. Resumable: rerun the same command after an interruption; finished runs are kept (a
 # record's --steps must match), interrupted ones continue from their last checkpoint with the same
-# result; a missing dataset is generated first (Occlusion-MCMS small: about 12 minutes).
-# Environment: POSE_STEPS (default 2000, the registry's small default; 1000 gave the published
-# records), JOBS (runs at once, default 2: each pose run uses one torch thread, so two share a
-# 2-core machine), PBR=1 adds the PBR -> Occlusion runs (PBR-MCMS small has no pinned fingerprint
-# yet, so `mvbench report` lists those records as rejected until it is pinned in the registry).
+# result; a missing dataset is generated first (Occlusion-MCMS small: about 12 minutes on 2 cores,
+# PBR-MCMS small: about 5). 21 runs of 6.5-10 minutes, two at a time: about 1 h 40 min in all.
+# Environment: POSE_STEPS (default 1000: the registry's small default, which the published
+# records ran), JOBS (runs at once, default 2: each pose run uses one torch thread, so two share a
+# 2-core machine), PBR (default 1; 0 leaves out the PBR -> Occlusion runs).
 set -euo pipefail
 runs=runs/chapter4
 board=leaderboard
@@ -22,13 +22,13 @@ if [[ $# -gt 0 && $1 != -- ]]; then board=$1; shift; fi
 if [[ $# -gt 0 && $1 == -- ]]; then shift; fi
 extra=("$@")
 mvbench=${MVBENCH:-.venv/bin/mvbench}
-steps=${POSE_STEPS:-2000}
+steps=${POSE_STEPS:-1000}
 jobs=${JOBS:-2}
 mkdir -p "$runs"
 
 python=${PYTHON:-.venv/bin/python}
 datasets=mcms-occlusion
-if [[ ${PBR:-0} == 1 ]]; then datasets="mcms-occlusion mcms-pbr"; fi
+if [[ ${PBR:-1} == 1 ]]; then datasets="mcms-occlusion mcms-pbr"; fi
 # Generate the datasets first, one at a time (runs side by side must not both generate one).
 for dataset in $datasets; do
     "$python" -c "import sys; from benchmarks.registry import DATASETS; from benchmarks.runner import \
@@ -53,7 +53,7 @@ done
 for seed in 0 1 2; do  # Table 4.8: k = 3 neighbours against the default k = 8
     run "gaml-k3-occlusion-$seed" --method gaml --hparam neighbours=3 --dataset mcms-occlusion --seeds $seed
 done
-if [[ ${PBR:-0} == 1 ]]; then
+if [[ ${PBR:-1} == 1 ]]; then
     for seed in 0 1 2; do  # Table 4.6: trained on PBR-MCMS, tested on Occlusion-MCMS
         for method in gaml vanilla-ml ffb6d-lite; do
             run "$method-pbr-occlusion-$seed" --method $method --dataset mcms-pbr \

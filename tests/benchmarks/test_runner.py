@@ -143,6 +143,7 @@ def test_a_pose_run_can_be_tested_on_another_variant(tmp_path, monkeypatch, shar
     report = diagnose(cfg.record_path(), "test_cc")
     assert report["both true"][0] < 1e-4 and report["both true"][1] == 1.0
     assert 0 <= report["seg_precision"] <= 1 and report["zero_offset_error"].shape == (9,)
+    assert report["zero_offset_l1"] > 0
     with pytest.raises(UsageError, match="eval-dataset"):
         run(RunConfig("cnp", "distractor", steps=1, out=str(tmp_path / "r2"), eval_dataset="mcms-pbr"),
             log=lambda m: None)
