@@ -86,11 +86,13 @@ def _markdown_extras(curves: list[CurveSet], clusters: list[Table]) -> list[str]
 
 
 def csv_name(table: Table) -> str:
-    """``<dataset>-<preset>.csv``; raises ValueError for names that are not safe file names."""
-    for name in (table.dataset, table.preset):
+    """``<dataset>-<preset>.csv`` (a ``train->test`` table: ``<train>-on-<test>-<preset>.csv``, as the
+    run folders are named); raises ValueError for names that are not safe file names."""
+    dataset = table.dataset.replace("->", "-on-")
+    for name in (dataset, table.preset):
         if not _SAFE_NAME.fullmatch(name):
             raise ValueError(f"{name!r} cannot be part of a file name (letters, digits, '.', '_', '+', '-')")
-    return f"{table.dataset}-{table.preset}.csv"
+    return f"{dataset}-{table.preset}.csv"
 
 
 def _plural(n: int, word: str) -> str:

@@ -117,3 +117,13 @@ def test_names_unfit_for_a_file_name_write_nothing(tmp_path):
     with pytest.raises(ValueError, match="cannot be part of a file name"):
         write_report([make_record(dataset="../x")], tmp_path / "out")
     assert not (tmp_path / "out").exists()
+
+
+def test_a_table_tested_on_another_dataset_is_written_under_a_safe_name(tmp_path):
+    other = {"dataset": "other", "fingerprint": "e" * 64}
+    records = [make_record("cnp"), make_record("cnp", eval_dataset=other)]
+    written = write_report(records, tmp_path)
+    assert sorted(os.path.basename(p) for p in written) == [
+        "README.md", "distractor-on-other-tiny.csv", "distractor-tiny.csv", "index.html"]
+    readme = (tmp_path / "README.md").read_text()
+    assert "## distractor-&gt;other · tiny" in readme and "(distractor-on-other-tiny.csv)" in readme
