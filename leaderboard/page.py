@@ -111,8 +111,10 @@ def _provenance(table: Table) -> list[tuple[str, str]]:
     if table.variant:
         recipe += f", variant {table.variant}"
     headline = next((c.label for c in table.columns if c.metric == table.headline), table.headline)
-    return [("fingerprint", table.fingerprint[:FINGERPRINT_PREFIX]), ("recipe", recipe),
-            ("headline", headline)]
+    facts = [("fingerprint", table.fingerprint[:FINGERPRINT_PREFIX])]
+    if table.test_fingerprint:
+        facts.append(("test fingerprint", table.test_fingerprint[:FINGERPRINT_PREFIX]))
+    return [*facts, ("recipe", recipe), ("headline", headline)]
 
 
 def readme_text(tables: list[Table], curves: dict | None = None, clusters: dict | None = None) -> str:
@@ -122,7 +124,7 @@ def readme_text(tables: list[Table], curves: dict | None = None, clusters: dict 
     if not tables:
         lines += ["", "No records yet."]
     for table in tables:
-        facts = " · ".join(f"{what} `{value}`" if what == "fingerprint"
+        facts = " · ".join(f"{what} `{value}`" if what.endswith("fingerprint")
                            else f"{what} {markdown_escape(value)}" for what, value in _provenance(table))
         lines += ["", f"## {markdown_escape(table.dataset)} · {markdown_escape(table.preset)}", "",
                   f"{facts} · [CSV]({csv_name(table)})", "", markdown_table(table), "", _summary(table)]
@@ -189,7 +191,7 @@ def html_page(tables: list[Table], curves: dict | None = None, clusters: dict | 
     if not tables:
         out.append("<p>No records yet.</p>")
     for table in tables:
-        facts = " · ".join(f"{_e(what)} <code>{_e(value)}</code>" if what == "fingerprint"
+        facts = " · ".join(f"{_e(what)} <code>{_e(value)}</code>" if what.endswith("fingerprint")
                            else f"{_e(what)} {_e(value)}" for what, value in _provenance(table))
         name = csv_name(table)
         out += ["<section>", f"<h2>{_e(table.dataset)} · {_e(table.preset)}</h2>",

@@ -76,6 +76,7 @@ class Table:
     headline: str
     columns: tuple[Column, ...]
     rows: tuple[Row, ...]
+    test_fingerprint: str | None = None  # a train->test table's test dataset (--eval-dataset)
 
     @property
     def n_records(self) -> int:
@@ -199,8 +200,9 @@ def _table(records: list[ResultRecord], splits: tuple[str, ...]) -> Table:
     for record in records:
         by_row.setdefault((row_name(record), record.method), []).append(record)
     rows = tuple(_row(runs, columns) for _, runs in sorted(by_row.items()))
+    test = first.eval_dataset["fingerprint"] if first.eval_dataset else None
     return Table(table_dataset(first), first.preset, first.fingerprint, first.recipe, first.recipe_version,
-                 first.variant, first.headline, tuple(columns), rows)
+                 first.variant, first.headline, tuple(columns), rows, test)
 
 
 def _row(runs: list[ResultRecord], columns: list[Column]) -> Row:

@@ -23,7 +23,8 @@ def validate(records_with_paths: Iterable[tuple[str, ResultRecord | Exception]],
     ``records_with_paths`` holds (path, record) pairs, or (path, error) for a file that could not be
     read, as :func:`leaderboard.records.load_records` returns them. ``pinned`` maps (dataset,
     preset) to the registry's fingerprint. A record is rejected for the first of: unreadable or bad
-    schema; unknown method; unknown (dataset, preset); fingerprint other than the pinned one;
+    schema; unknown method; unknown (dataset, preset); fingerprint other than the pinned one (of the
+    test dataset too, for a record tested on another one);
     non-finite metric values (curves and clustering scores included), or the headline missing from
     a test split it has; a headline, metric description or method version that disagrees with an
     accepted record of the same table (or method); a seed already accepted for the same table row
@@ -73,6 +74,13 @@ def _known(record: ResultRecord, known_methods: set[str], pinned: dict[tuple[str
     if record.fingerprint != pinned[key]:
         return (f"fingerprint {record.fingerprint[:12]}… differs from the pinned {pinned[key][:12]}… "
                 f"for {record.dataset}/{record.preset}")
+    if record.eval_dataset:  # tested on another dataset (--eval-dataset): that one must be pinned too
+        test, fingerprint = record.eval_dataset["dataset"], record.eval_dataset["fingerprint"]
+        if (test, record.preset) not in pinned:
+            return f"unknown test dataset/preset {test}/{record.preset} (no pinned fingerprint)"
+        if fingerprint != pinned[(test, record.preset)]:
+            return (f"test fingerprint {fingerprint[:12]}… differs from the pinned "
+                    f"{pinned[(test, record.preset)][:12]}… for {test}/{record.preset}")
     return None
 
 

@@ -127,3 +127,4 @@ def test_a_table_tested_on_another_dataset_is_written_under_a_safe_name(tmp_path
         "README.md", "distractor-on-other-tiny.csv", "distractor-tiny.csv", "index.html"]
     readme = (tmp_path / "README.md").read_text()
     assert "## distractor-&gt;other · tiny" in readme and "(distractor-on-other-tiny.csv)" in readme
+    assert "test fingerprint `eeeeeeeeeeee`" in readme and readme.count("test fingerprint") == 1

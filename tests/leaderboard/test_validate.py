@@ -4,7 +4,7 @@ import pytest
 
 from leaderboard.records import RecordError
 from leaderboard.validate import validate
-from tests.leaderboard.factory import KNOWN, OTHER_FINGERPRINT, PINNED, make_record
+from tests.leaderboard.factory import FINGERPRINT, KNOWN, OTHER_FINGERPRINT, PINNED, make_record
 
 
 def judge(*items):
@@ -36,6 +36,10 @@ def _metrics(**splits):
     (make_record(metrics=_metrics(test_ic={"add_01": 1.0}, test_cc={})),
      "missing metric: headline 'add_01' not in test_cc"),
     (make_record(metrics=_metrics()), "missing metrics: no test split (test_ic or test_cc)"),
+    (make_record(eval_dataset={"dataset": "mcms", "fingerprint": "e" * 64}),
+     "unknown test dataset/preset mcms/tiny (no pinned fingerprint)"),
+    (make_record(eval_dataset={"dataset": "distractor", "fingerprint": OTHER_FINGERPRINT}),
+     "test fingerprint ffffffffffff… differs from the pinned 0123456789ab… for distractor/tiny"),
 ])
 def test_each_reason(bad, reason):
     accepted, rejected = judge(make_record(), bad)
@@ -84,3 +88,8 @@ def test_every_rejection_has_exactly_one_one_line_reason():
     _, rejected = judge(*items)
     assert len(rejected) == 2 and rejected[0][1] == "unknown method 'mystery'"
     assert all("\n" not in reason for _, reason in rejected)
+
+
+def test_a_record_tested_on_a_pinned_dataset_is_accepted():
+    tested = make_record("cnp", eval_dataset={"dataset": "distractor", "fingerprint": FINGERPRINT})
+    assert judge(tested) == ([tested], [])
