@@ -64,7 +64,8 @@ TAU = 2 * 3.141592653589793
 DATASETS.register("distractor", BenchmarkDataset(
     "distractor", "distractor", inputs=("image",), label="centre", label_kind="vector",
     metrics=("pixel_err",), headline="pixel_err",
-    fingerprints={"tiny": "4c52e60cfd3287fd10e2f28fe9a3fead0b7e8c0b2dcf2433a33522702619246e"}))
+    fingerprints={"tiny": "4c52e60cfd3287fd10e2f28fe9a3fead0b7e8c0b2dcf2433a33522702619246e",
+                  "small": "507f5e063b55f2133f1266a957784fdeee9bdb4249bd938bf16db3e52e6ac7d1"}))
 DATASETS.register("shapenet1d", BenchmarkDataset(
     "shapenet1d", "shapenet1d", inputs=("image",), label="azimuth", label_kind="angle", label_period=TAU,
     metrics=("angular_err_deg", "cos_sin_loss"), headline="angular_err_deg",
