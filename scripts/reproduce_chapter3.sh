@@ -11,13 +11,7 @@
 # result, missing datasets are generated first. 66 runs of about 15 minutes: some 17 hours on a
 # quiet 2-core machine, plus about 10 minutes to generate the four small datasets.
 set -euo pipefail
-runs=runs/chapter3
-board=leaderboard
-if [[ $# -gt 0 && $1 != -- ]]; then runs=$1; shift; fi
-if [[ $# -gt 0 && $1 != -- ]]; then board=$1; shift; fi
-if [[ $# -gt 0 && $1 == -- ]]; then shift; fi
-extra=("$@")
-mvbench=${MVBENCH:-.venv/bin/mvbench}
+source "$(dirname "$0")/reproduce_args.sh" runs/chapter3 "$@"
 seeds=0,1,2
 
 # Training steps per (method, dataset), overridable from the environment (e.g. CNP_SHAPENET2D=2000).

@@ -15,13 +15,7 @@
 # records ran), JOBS (runs at once, default 2: each pose run uses one torch thread, so two share a
 # 2-core machine), PBR (default 1; 0 leaves out the PBR -> Occlusion runs).
 set -euo pipefail
-runs=runs/chapter4
-board=leaderboard
-if [[ $# -gt 0 && $1 != -- ]]; then runs=$1; shift; fi
-if [[ $# -gt 0 && $1 != -- ]]; then board=$1; shift; fi
-if [[ $# -gt 0 && $1 == -- ]]; then shift; fi
-extra=("$@")
-mvbench=${MVBENCH:-.venv/bin/mvbench}
+source "$(dirname "$0")/reproduce_args.sh" runs/chapter4 "$@"
 steps=${POSE_STEPS:-1000}
 jobs=${JOBS:-2}
 mkdir -p "$runs"

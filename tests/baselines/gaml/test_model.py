@@ -155,4 +155,5 @@ def test_the_offset_error_is_the_l1_of_the_offsets_at_the_true_object_points(cls
     assert torch.allclose(error[0, 1], expected, atol=1e-6)
     # and it is 0 when the predicted offsets are the true ones
     exact = replace(batch, target_offsets=offsets)
-    assert torch.allclose(method.predict_with_offset_error(exact)[1].nan_to_num(0.0), torch.zeros(2, 3), atol=1e-6)
+    error = method.predict_with_offset_error(exact)[1]
+    assert torch.allclose(error.nan_to_num(0.0), torch.zeros(2, 3), atol=1e-6)
