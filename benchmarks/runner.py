@@ -250,6 +250,9 @@ def _run(cfg: RunConfig, bench: BenchmarkDataset, entry, steps: int, eval_every:
                         state["best_score"], state["best_tiebreak"] = value
                         state["best_step"] = state["step"]
                         _save(best, {"method": method.state_dict()})
+                    # a crash or kill -9 loses at most the steps since the last validation
+                    state["train_seconds"] = time.perf_counter() - started
+                    checkpoint()
                 if flag["stop"]:
                     state["train_seconds"] = time.perf_counter() - started
                     checkpoint()

@@ -4,6 +4,7 @@ import json
 
 import numpy as np
 import pytest
+import torch
 
 from benchmarks.episodes import TaskIndex, eval_batches
 from benchmarks.registry import DATASETS, METHODS, methods_for
@@ -69,6 +70,33 @@ def test_sigterm_checkpoints_and_resume_matches_an_uninterrupted_run(tmp_path, m
     a, b = json.loads(whole.read_text()), json.loads(resumed.read_text())
     assert a["metrics"] == b["metrics"] and a["config"]["best_step"] == b["config"]["best_step"]
     assert a["metrics"]["test_ic"]["pixel_err"] > 0
+
+
+def test_a_crash_loses_only_the_steps_since_the_last_validation(tmp_path, monkeypatch):
+    from tests.benchmarks.linear_method import LinearMethod
+
+    monkeypatch.setenv("MVSUITE_HOME", str(tmp_path / "home"))
+    whole = run(
+        RunConfig("linear-test", "toy", steps=6, eval_every=2, out=str(tmp_path / "a")), log=lambda m: None
+    )
+    step = LinearMethod.train_step
+
+    def crashing(self, batch):  # as a kill -9 would: no handler runs, nothing is saved on the way out
+        out = step(self, batch)
+        if self.steps == 5:
+            raise RuntimeError("crash at step 5")
+        return out
+
+    cut = RunConfig("linear-test", "toy", steps=6, eval_every=2, out=str(tmp_path / "b"))
+    with monkeypatch.context() as patch:
+        patch.setattr(LinearMethod, "train_step", crashing)
+        with pytest.raises(RuntimeError, match="crash at step 5"):
+            run(cut, log=lambda m: None)
+    saved = torch.load(cut.checkpoint_dir() / "last.pt", weights_only=True)
+    assert saved["state"]["step"] == 4 and not cut.record_path().exists()
+    resumed = run(cut, resume=True, log=lambda m: None)
+    a, b = json.loads(whole.read_text()), json.loads(resumed.read_text())
+    assert a["metrics"] == b["metrics"] and a["config"]["best_step"] == b["config"]["best_step"]
 
 
 def _pairs() -> list[tuple[str, str]]:
