@@ -26,6 +26,7 @@ import torch
 
 from baselines.api import TaskSpec
 from baselines.gaml.batch import KEYPOINTS
+from baselines.gaml.losses import offset_errors, per_image_mean
 from baselines.gaml.pose import pose_from_offsets
 from benchmarks.pose_episodes import PoseIndex, eval_pose_batches
 from benchmarks.pose_eval import per_image_errors
@@ -35,11 +36,6 @@ from generators.registry import resolve
 from leaderboard.records import load_record
 
 RUN_KEYS = ("best_step", "eval_every", "steps", "threads")  # the runner's, not the method's
-
-
-def _per_image_mean(values: torch.Tensor, on: torch.Tensor) -> np.ndarray:
-    """Mean of (B, T, M) ``values`` over each image's points where ``on`` holds -> (B*T,), NaN if none."""
-    return ((values * on).sum(-1) / on.sum(-1)).flatten().numpy()
 
 
 def diagnose(record_path: Path, split: str) -> dict[str, object]:
@@ -66,7 +62,10 @@ def diagnose(record_path: Path, split: str) -> dict[str, object]:
             offsets = method.net.offsets(features, true, z, batch.keypoints)
             offset_error.append((offsets - batch.target_offsets[true]).norm(dim=-1).numpy())
             zero_error.append(batch.target_offsets[true].norm(dim=-1).numpy())
-            zero_l1.append(_per_image_mean(batch.target_offsets.abs().sum(-1).mean(-1), true))
+            b, t = true.shape[:2]
+            image = torch.arange(b * t).view(b, t, 1).expand(true.shape)[true]
+            no_offset = offset_errors(torch.zeros_like(offsets), batch.target_offsets[true])
+            zero_l1.append(per_image_mean(no_offset, image, b * t).numpy())
             every = torch.zeros(*true.shape, KEYPOINTS, 3)
             every[true] = offsets
             keypoints = batch.keypoints[:, None].expand(*true.shape[:2], KEYPOINTS, 3)

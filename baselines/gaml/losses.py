@@ -19,12 +19,22 @@ def focal_loss(logits: torch.Tensor, seg: torch.Tensor, gamma: float = 2.0) -> t
     return (-((1 - log_p.exp()) ** gamma) * log_p).mean()
 
 
+def offset_errors(pred: torch.Tensor, true: torch.Tensor) -> torch.Tensor:
+    """L1 error (R,) of each row's offsets (R, 9, 3): sum over xyz, mean over the keypoints."""
+    return (pred - true).abs().sum(-1).mean(-1)
+
+
+def per_image_mean(values: torch.Tensor, image: torch.Tensor, images: int) -> torch.Tensor:
+    """Mean (images,) of row values (R,) by their image (R,) < images; NaN for an image with no row."""
+    total = values.new_zeros(images).index_add(0, image, values)
+    count = values.new_zeros(images).index_add(0, image, torch.ones_like(values))
+    return total / count
+
+
 def offset_l1(pred: torch.Tensor, true: torch.Tensor, image: torch.Tensor, images: int) -> torch.Tensor:
     """Mean per-image L1 offset loss of rows (R, 9, 3) that lie on the object, row i in image[i] < images."""
-    per_row = (pred - true).abs().sum(-1).mean(-1)  # (R,): sum over xyz, mean over keypoints
-    total = per_row.new_zeros(images).index_add(0, image, per_row)
-    count = per_row.new_zeros(images).index_add(0, image, torch.ones_like(per_row))
-    seen = count > 0
+    means = per_image_mean(offset_errors(pred, true), image, images)
+    seen = ~means.isnan()
     if not bool(seen.any()):
         return pred.sum() * 0.0  # no point on the object anywhere: nothing to learn, graph kept
-    return (total[seen] / count[seen]).mean()
+    return means[seen].mean()

@@ -33,7 +33,7 @@ import torch
 
 from baselines.api import Method, TaskSpec
 from baselines.gaml.batch import KEYPOINTS, PoseBatch
-from baselines.gaml.losses import focal_loss, offset_l1
+from baselines.gaml.losses import focal_loss, offset_errors, offset_l1, per_image_mean
 from baselines.gaml.network import DECODERS, PoseNetwork
 from baselines.gaml.pose import pose_from_offsets
 from baselines.gaml.voting import KERNELS
@@ -153,20 +153,18 @@ class KeypointPoseMethod(Method):
         keep = self.hparams["vote_points"]
         if keep and keep < prob.shape[-1]:
             weights = weights * torch.zeros_like(selected).scatter_(-1, prob.topk(keep, -1).indices, True)
-        run = weights > 0
+        run = weights > 0  # the voting points
+        on = batch.target_seg > 0.5  # the object's true points, for the offset error
+        needed = run | on  # one decoder pass for both: a point's offsets do not depend on the others
         offsets = features.new_zeros(*prob.shape, KEYPOINTS, 3)
-        offsets[run] = self.net.offsets(features, run, z_kp, batch.keypoints)
+        offsets[needed] = self.net.offsets(features, needed, z_kp, batch.keypoints)
         keypoints = batch.keypoints[:, None].expand(*prob.shape[:2], KEYPOINTS, 3)
-        poses = pose_from_offsets(batch.target_points, offsets, weights, keypoints,
+        poses = pose_from_offsets(batch.target_points, offsets * run[..., None, None], weights, keypoints,
                                   self.hparams["vote_bandwidth"], self.hparams["vote_kernel"])
-        on = batch.target_seg > 0.5
         b, t = on.shape[:2]
         image = torch.arange(b * t, device=on.device).view(b, t, 1).expand(on.shape)[on]
-        error = (self.net.offsets(features, on, z_kp, batch.keypoints) - batch.target_offsets[on]).abs()
-        per_point = error.sum(-1).mean(-1)
-        total = per_point.new_zeros(b * t).index_add(0, image, per_point)
-        count = per_point.new_zeros(b * t).index_add(0, image, torch.ones_like(per_point))
-        return poses, (total / count).view(b, t)  # 0 / 0: NaN where an image has no object point
+        error = per_image_mean(offset_errors(offsets[on], batch.target_offsets[on]), image, b * t)
+        return poses, error.view(b, t)
 
     def state_dict(self) -> dict[str, Any]:
         return {"net": self.net.state_dict(), "opt": self.opt.state_dict(), "steps": self.steps,
