@@ -5,14 +5,20 @@
 #
 #   bash scripts/reproduce_chapter3.sh [RUNS [BOARD]] [-- extra mvbench run flags, e.g. --device cuda]
 #
-# RUNS (default runs/chapter3) holds the records and checkpoints, BOARD (default leaderboard) the
-# tables. Resumable: rerun the same command after an interruption; finished runs are kept (a
-# record's --steps must match), interrupted ones continue from their last checkpoint with the same
-# result, missing datasets are generated first. 66 runs of about 15 minutes: some 17 hours on a
-# quiet 2-core machine, plus about 10 minutes to generate the four small datasets.
+# RUNS (default runs/chapter3) holds the records, checkpoints and one log per run, BOARD (default
+# leaderboard) the tables. Resumable: rerun the same command after an interruption; finished runs
+# are kept (a record's --steps must match), interrupted ones continue from their last checkpoint
+# with the same result, missing datasets are generated first. 66 runs (22 configurations x 3
+# seeds), seed 0 of every configuration first, so that one seed of every table exists early.
+# Environment: JOBS (runs at once, default 2, each on THREADS torch threads, default 1: two
+# single-threaded runs make better use of 2 cores than one run on both), SEEDS (default 0 1 2) and
+# the step counts below. See benchmarks/PERF.md for what a run costs.
 set -euo pipefail
 source "$(dirname "$0")/reproduce_args.sh" runs/chapter3 "$@"
-seeds=0,1,2
+jobs=${JOBS:-2}
+threads=${THREADS:-1}
+seeds=${SEEDS:-0 1 2}
+mkdir -p "$runs"
 
 # Training steps per (method, dataset), overridable from the environment (e.g. CNP_SHAPENET2D=2000).
 # Sized from `mvbench perf --case grid` scaled to a quiet 2-core VM (benchmarks/PERF.md): about 15
@@ -27,39 +33,56 @@ MAML_SHAPENET2D=${MAML_SHAPENET2D:-2700}
 CNP_PASCAL1D=${CNP_PASCAL1D:-650}
 MAML_PASCAL1D=${MAML_PASCAL1D:-650}
 
-run() {  # run DATASET STEPS mvbench-run-args...
+python=${PYTHON:-.venv/bin/python}
+# Generate the datasets first, one at a time (runs side by side must not both generate one).
+for dataset in distractor shapenet1d shapenet2d pascal1d; do
+    "$python" -c "import sys; from benchmarks.registry import DATASETS; from benchmarks.runner import \
+ensure_dataset; ensure_dataset(DATASETS.get(sys.argv[1]), 'small')" "$dataset"
+done
+
+failed=0
+run() {  # run DATASET STEPS mvbench-run-args...: one seed ($seed), in the background, $jobs at once
     local dataset=$1 steps=$2
     shift 2
-    echo "== $dataset: $* ($steps steps, seeds $seeds)"
-    "$mvbench" run --dataset "$dataset" --preset small --seeds "$seeds" --steps "$steps" --out "$runs" \
-        --resume --quiet "$@" ${extra[@]+"${extra[@]}"}
+    local name
+    name=$(printf '%s' "$dataset $* seed-$seed" | sed -e 's/--method //; s/--hparam //g; s/--//g' | tr ' ' '_')
+    while [[ $(jobs -rp | wc -l) -ge $jobs ]]; do wait -n || failed=1; done
+    echo "== $dataset: $* ($steps steps, seed $seed)"
+    "$mvbench" run --dataset "$dataset" --preset small --seeds "$seed" --steps "$steps" --out "$runs" \
+        --threads "$threads" --resume --quiet "$@" ${extra[@]+"${extra[@]}"} >"$runs/$name.log" 2>&1 &
 }
 
-# Distractor with DA (Table 3.1, Fig. 3.2a, Table 3.11): max + FCL < max < mean in the thesis
-for aggregator in mean max; do
-    run distractor $CNP_DISTRACTOR --method cnp --hparam aggregator=$aggregator --da
-done
-run distractor $CNP_DISTRACTOR --method cnp --hparam aggregator=max --hparam fcl_weight=1 --da
-run distractor $MAML_DISTRACTOR --method maml --da
-
-# ShapeNet1D without and with DA (Table 3.3): CNP (CA) and CNP (max) below MAML; DA helps all
-for da in "" --da; do
-    for aggregator in mean max ca ba; do
-        run shapenet1d $CNP_SHAPENET1D --method cnp --hparam aggregator=$aggregator $da
+for seed in $seeds; do
+    # Distractor with DA (Table 3.1, Fig. 3.2a, Table 3.11): max + FCL < max < mean in the thesis
+    for aggregator in mean max; do
+        run distractor $CNP_DISTRACTOR --method cnp --hparam aggregator=$aggregator --da
     done
-    run shapenet1d $MAML_SHAPENET1D --method maml $da
-done
+    run distractor $CNP_DISTRACTOR --method cnp --hparam aggregator=max --hparam fcl_weight=1 --da
+    run distractor $MAML_DISTRACTOR --method maml --da
 
-# ShapeNet2D without augmentation and with DR (Table 3.4, Fig. 3.2b): DR far below none
-for dr in "" --dr; do
-    run shapenet2d $CNP_SHAPENET2D --method cnp --hparam aggregator=max $dr
-    run shapenet2d $MAML_SHAPENET2D --method maml $dr
-done
+    # ShapeNet1D without and with DA (Table 3.3): CNP (CA) and CNP (max) below MAML; DA helps all
+    for da in "" --da; do
+        for aggregator in mean max ca ba; do
+            run shapenet1d $CNP_SHAPENET1D --method cnp --hparam aggregator=$aggregator $da
+        done
+        run shapenet1d $MAML_SHAPENET1D --method maml $da
+    done
 
-# Pascal1D without and with MR (Table 3.2; the thesis' CNP there is the original, mean aggregation)
-for mr in "" --mr; do
-    run pascal1d $CNP_PASCAL1D --method cnp --hparam aggregator=mean $mr
-    run pascal1d $MAML_PASCAL1D --method maml $mr
-done
+    # ShapeNet2D without augmentation and with DR (Table 3.4, Fig. 3.2b): DR far below none
+    for dr in "" --dr; do
+        run shapenet2d $CNP_SHAPENET2D --method cnp --hparam aggregator=max $dr
+        run shapenet2d $MAML_SHAPENET2D --method maml $dr
+    done
 
+    # Pascal1D without and with MR (Table 3.2; the thesis' CNP there is the original, mean aggregation)
+    for mr in "" --mr; do
+        run pascal1d $CNP_PASCAL1D --method cnp --hparam aggregator=mean $mr
+        run pascal1d $MAML_PASCAL1D --method maml $mr
+    done
+done
+while [[ $(jobs -rp | wc -l) -gt 0 ]]; do wait -n || failed=1; done
+if [[ $failed != 0 ]]; then
+    echo "some runs failed: see $runs/*.log" >&2
+    exit 1
+fi
 "$mvbench" report "$runs" --out "$board"

@@ -5,23 +5,30 @@ size there is one renderer and one persistent pyrender scene holding the meshes 
 assets: a frame only moves and shows the ones it needs, so nothing is uploaded twice (deleting a
 renderer also breaks the next EGL context in the process, so they live until exit). The solid
 parts of an asset are drawn as one vertex-coloured mesh, textured parts as their own meshes:
-pyrender's cost is mostly per draw call. Visibility checks (amodal masks) always use this backend.
+pyrender's cost is mostly per draw call. The camera and lights stay in place while frames ask for
+the same ones; every node hangs from the root, so a node's world pose is its own matrix
+(`_flat_scene`); and the forward pass is pyrender's with less Python per frame
+(`generators.render.raster_pass`). Visibility checks (amodal masks) always use this backend.
 """
 
 from __future__ import annotations
 
 import atexit
 import contextlib
+import itertools
 import os
 from collections import OrderedDict
 from dataclasses import dataclass, field
 
 import numpy as np
 
+from generators.render.raster_pass import lean_renderer_class
 from generators.scene import Frame, Scene
 
 _GL_FLIP = np.diag([1.0, -1.0, -1.0, 1.0])  # OpenCV camera axes <-> OpenGL camera axes
-_ASSETS_PER_CONTEXT = 24  # hidden nodes still cost pyrender a little per frame
+# Assets kept uploaded per context: more than a Distractor shard holds (40 objects), whose random
+# distractors would otherwise evict and rebuild meshes; hidden nodes cost the lean pass next to nothing.
+_ASSETS_PER_CONTEXT = 64
 
 
 def _pyrender():
@@ -31,12 +38,43 @@ def _pyrender():
     return pyrender
 
 
+def _flat_scene(pyrender):
+    """A pyrender.Scene whose nodes all hang from the root, and which numbers them in the order they
+    were added. pyrender's own ``get_pose`` walks the scene graph (networkx) on each of its several
+    calls per node and frame, a tenth of a Distractor frame; here a node's world pose is its matrix,
+    the same numbers without the walk. The numbers give the lean pass a draw order that does not
+    depend on where nodes happen to sit in memory (see `generators.render.raster_pass`)."""
+
+    class FlatScene(pyrender.Scene):
+        def __init__(self, *args, **kwargs) -> None:
+            self.added: dict = {}  # node -> its number, in the order of adding
+            self._numbers = itertools.count()
+            super().__init__(*args, **kwargs)
+
+        def get_pose(self, node):
+            return node.matrix
+
+        def add_node(self, node, parent_node=None):
+            if parent_node is not None:
+                raise ValueError("the raster backend's scene is flat: nodes hang from the root")
+            self.added[node] = next(self._numbers)
+            return super().add_node(node)
+
+        def remove_node(self, node):
+            self.added.pop(node, None)
+            return super().remove_node(node)
+
+    return FlatScene(bg_color=(0.0, 0.0, 0.0, 0.0))
+
+
 @dataclass
 class _Context:
     renderer: object
-    world: object  # the persistent pyrender.Scene
+    world: object  # the persistent pyrender scene (`_flat_scene`)
     camera: object | None = None
+    camera_key: tuple | None = None  # what ``camera`` was made from: reused while it matches
     lights: list = field(default_factory=list)
+    lights_key: tuple | None = None
     assets: OrderedDict = field(default_factory=OrderedDict)  # id(asset) -> (asset, meshes, nodes)
 
 
@@ -48,8 +86,9 @@ def _context(width: int, height: int) -> _Context:
         pyrender = _pyrender()
         if not _CONTEXTS:
             atexit.register(_release)
-        _CONTEXTS[(width, height)] = _Context(pyrender.OffscreenRenderer(width, height),
-                                              pyrender.Scene(bg_color=(0.0, 0.0, 0.0, 0.0)))
+        offscreen = pyrender.OffscreenRenderer(width, height)
+        offscreen._renderer = lean_renderer_class(pyrender)(width, height)  # holds no GL state yet
+        _CONTEXTS[(width, height)] = _Context(offscreen, _flat_scene(pyrender))
     return _CONTEXTS[(width, height)]
 
 
@@ -129,7 +168,6 @@ def _camera_to_world(world_to_camera: np.ndarray) -> np.ndarray:
 
 def _prepare(scene: Scene) -> tuple[_Context, list[list]]:
     """Point the persistent scene at ``scene``: camera, lights, and only its objects visible."""
-    pyrender = _pyrender()
     cam = scene.camera
     ctx = _context(cam.width, cam.height)
     world = ctx.world
@@ -144,18 +182,40 @@ def _prepare(scene: Scene) -> tuple[_Context, list[list]]:
         for node in part_nodes:
             node.mesh.is_visible = True
     world.ambient_light = np.full(3, scene.ambient)
+    _place_camera(ctx, cam)
+    _place_lights(ctx, scene.lights)
+    return ctx, nodes
+
+
+def _place_camera(ctx: _Context, cam) -> None:
+    """The scene's camera node for ``cam``, made again only when ``cam`` differs from the last."""
+    pose = _camera_to_world(cam.world_to_camera) @ _GL_FLIP
+    key = (cam.K.tobytes(), cam.znear, cam.zfar, pose.tobytes())
+    if key == ctx.camera_key:
+        return
+    pyrender = _pyrender()
     if ctx.camera is not None:
-        world.remove_node(ctx.camera)
+        ctx.world.remove_node(ctx.camera)
     K = cam.K
     # OpenCV puts pixel i's centre at coordinate i, OpenGL at i + 0.5: shift the principal point so
     # that a point K projects to u lands on the centre of pixel u.
     camera = pyrender.IntrinsicsCamera(K[0, 0], K[1, 1], K[0, 2] + 0.5, K[1, 2] + 0.5,
                                        znear=cam.znear, zfar=cam.zfar)
-    ctx.camera = world.add(camera, pose=_camera_to_world(cam.world_to_camera) @ _GL_FLIP)
+    ctx.camera, ctx.camera_key = ctx.world.add(camera, pose=pose), key
+
+
+def _place_lights(ctx: _Context, lights) -> None:
+    """The scene's light nodes for ``lights``, made again only when they differ from the last."""
+    key = tuple((light.kind, np.asarray(light.position, float).tobytes(),
+                 np.asarray(light.target, float).tobytes(), np.asarray(light.color, float).tobytes(),
+                 float(light.intensity), float(light.spot_angle)) for light in lights)
+    if key == ctx.lights_key:
+        return
+    pyrender = _pyrender()
     for node in ctx.lights:
-        world.remove_node(node)
+        ctx.world.remove_node(node)
     ctx.lights = []
-    for light in scene.lights:
+    for light in lights:
         colour = np.asarray(light.color, float)
         if light.kind == "directional":
             source = pyrender.DirectionalLight(color=colour, intensity=light.intensity)
@@ -164,9 +224,8 @@ def _prepare(scene: Scene) -> tuple[_Context, list[list]]:
         else:
             source = pyrender.SpotLight(color=colour, intensity=light.intensity,
                                         innerConeAngle=0.0, outerConeAngle=light.spot_angle)
-        pose = light.pose()
-        ctx.lights.append(world.add(source, pose=pose))
-    return ctx, nodes
+        ctx.lights.append(ctx.world.add(source, pose=light.pose()))
+    ctx.lights_key = key
 
 
 def _composite(rgba: np.ndarray, background) -> tuple[np.ndarray, np.ndarray]:

@@ -7,7 +7,9 @@ import trimesh
 from assets.procedural import make_object
 from assets.procedural.asset import Asset, Part, Symmetry
 from assets.procedural.materials import Material
+from generators.render import raster
 from generators.render.raster import amodal_masks, render, visibility
+from generators.render.raster_pass import lean_renderer_class
 from generators.scene import Camera, Light, Scene, SceneObject, intrinsics, look_at, rigid
 
 
@@ -69,3 +71,47 @@ def test_background_image_is_composited_behind_objects():
     frame = render(scene)
     assert np.array_equal(frame.rgb[0, 0], [0, 200, 0])
     assert frame.instance[32, 32] == 1 and not np.array_equal(frame.rgb[32, 32], [0, 200, 0])
+
+
+def _two_objects_three_lights(size=96) -> Scene:
+    cam = _camera(size=size, eye=(0.0, -1.5, 0.3))
+    bottle = SceneObject(make_object("bottle", 0, normalize=True), rigid(t=[-0.25, 0.0, 0.0]), 1)
+    cube = SceneObject(_cube(0.25, (0.2, 0.6, 0.3)), rigid(t=[0.25, 0.1, 0.0]), 2)
+    lights = [Light("directional", np.array([0.5, -1, 1.0])), Light("point", np.array([0, -1, 0.5])),
+              Light("spot", np.array([-0.5, -1.0, 0.8]), intensity=8.0)]
+    return Scene(cam, [bottle, cube], lights, ambient=0.2)
+
+
+def test_lean_pass_draws_what_pyrender_draws():
+    """The lean forward pass (generators.render.raster_pass) against pyrender's own, on the same
+    renderer and scene: colour, depth and segmentation, textured and solid parts, all light kinds."""
+    pyrender = raster._pyrender()
+    scene = _two_objects_three_lights()
+    render(scene)  # the context exists and holds the meshes
+    ctx, nodes = raster._prepare(scene)
+    seg_map = {node: (7 * (i + 1), 0, 0) for i, part_nodes in enumerate(nodes) for node in part_nodes}
+    renderer = ctx.renderer._renderer
+    assert type(renderer).__name__ == "LeanRenderer"
+    passes = ((pyrender.RenderFlags.RGBA, {}), (pyrender.RenderFlags.SEG, {"seg_node_map": seg_map}))
+    for flags, kwargs in passes:
+        lean_rgb, lean_depth = ctx.renderer.render(ctx.world, flags=flags, **kwargs)
+        ctx.renderer._platform.make_current()
+        own_rgb, own_depth = pyrender.Renderer._forward_pass(
+            renderer, ctx.world, flags | pyrender.RenderFlags.OFFSCREEN, **kwargs)
+        assert np.array_equal(lean_rgb, own_rgb) and np.array_equal(lean_depth, own_depth)
+        assert (lean_depth > 0).sum() > 500 and len(np.unique(lean_rgb[..., 0])) > 2
+
+
+def test_parts_at_one_pose_are_drawn_in_the_order_they_were_added():
+    """An object's parts share its pose, so pyrender's far-to-near sort ties on them; the lean pass
+    breaks ties by the order the parts were added, not by where they sit in memory, so that a pixel
+    where two parts meet at one depth is the same in every run."""
+    sofa = make_object("sofa", 0, normalize=True)  # four textured parts, each its own mesh
+    scene = Scene(_camera(size=64), [SceneObject(sofa, rigid(), 1)],
+                  [Light("directional", np.array([0, -1, 1.0]))])
+    ctx, nodes = raster._prepare(scene)
+    assert len(nodes[0]) == 4
+    order = lean_renderer_class(raster._pyrender())._visible_sorted(ctx.world)
+    assert order == sorted(nodes[0], key=ctx.world.added.get)
+    frame = render(scene)
+    assert np.array_equal(render(scene).rgb, frame.rgb)
