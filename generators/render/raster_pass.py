@@ -12,6 +12,8 @@ more lights than a program holds, normals passes, depth-only) goes to pyrender's
 
 from __future__ import annotations
 
+import weakref
+
 import numpy as np
 
 
@@ -19,15 +21,23 @@ def lean_renderer_class(pyrender):
     """The `LeanRenderer` class for an imported ``pyrender`` (imported late: the GL platform is
     chosen by an environment variable read at import)."""
     from OpenGL import GL
-    from pyrender.constants import MAX_N_LIGHTS, ProgramFlags, RenderFlags
+    from pyrender.constants import MAX_N_LIGHTS, ProgramFlags, RenderFlags, TexFlags
 
     flags_covered = RenderFlags.OFFSCREEN | RenderFlags.RGBA | RenderFlags.SEG
+    textures = ((TexFlags.NORMAL, "normalTexture", "normal_texture"),  # in pyrender's binding order
+                (TexFlags.OCCLUSION, "occlusionTexture", "occlusion_texture"),
+                (TexFlags.EMISSIVE, "emissiveTexture", "emissive_texture"),
+                (TexFlags.BASE_COLOR, "baseColorTexture", "base_color_texture"),
+                (TexFlags.METALLIC_ROUGHNESS, "metallicRoughnessTexture", "metallic_roughness_texture"),
+                (TexFlags.DIFFUSE, "diffuseTexture", "diffuse_texture"),
+                (TexFlags.SPECULAR_GLOSSINESS, "specularGlossinessTexture", "specular_glossiness_texture"))
     uniform_vectors = {2: GL.glUniform2fv, 3: GL.glUniform3fv, 4: GL.glUniform4fv}
 
     class LeanRenderer(pyrender.Renderer):
         def __init__(self, *args, **kwargs) -> None:
             super().__init__(*args, **kwargs)
             self._locations: dict[tuple[int, str], int] = {}
+            self._programs: weakref.WeakKeyDictionary = weakref.WeakKeyDictionary()  # primitive -> programs
 
         def _update_context(self, scene, flags):
             """Skipped while the scene holds the same meshes and no shadows are asked for: then
@@ -54,7 +64,7 @@ def lean_renderer_class(pyrender):
                 if seg and node not in seg_node_map:
                     continue
                 for primitive in node.mesh.primitives:
-                    program = self._get_primitive_program(primitive, flags, ProgramFlags.USE_MATERIAL)
+                    program = self._program(primitive, flags)
                     program._bind()
                     if id(program) not in bound:
                         bound.add(id(program))
@@ -68,15 +78,20 @@ def lean_renderer_class(pyrender):
                         color = (np.repeat(color, 3) if not isinstance(color, (list, tuple, np.ndarray))
                                  else np.asanyarray(color)) / 255.0
                         self._set(program, "color", color)
-                    if seg or primitive.material.tex_flags:  # textures: pyrender binds them
-                        self._bind_and_draw_primitive(primitive, scene.get_pose(node), program, flags)
-                    else:
-                        self._draw_plain(primitive, scene.get_pose(node), program)
+                    self._draw(primitive, scene.get_pose(node), program, seg)
                     self._reset_active_textures()
             if program is not None:
                 program._unbind()
             GL.glFlush()
             return self._read_main_framebuffer(scene, flags)
+
+        def _program(self, primitive, flags):
+            """pyrender's program for ``primitive`` under ``flags``, looked up once: a primitive's
+            buffers and material, which choose it, do not change once it is drawn."""
+            programs = self._programs.setdefault(primitive, {})
+            if flags not in programs:
+                programs[flags] = self._get_primitive_program(primitive, flags, ProgramFlags.USE_MATERIAL)
+            return programs[flags]
 
         @staticmethod
         def _visible_sorted(scene) -> list:
@@ -141,17 +156,41 @@ def lean_renderer_class(pyrender):
                 self._set(program, base + "color", light.color)
                 self._set(program, base + "intensity", light.intensity)
 
-        def _draw_plain(self, primitive, pose, program) -> None:
-            """pyrender's `_bind_and_draw_primitive` for an untextured primitive in a colour pass."""
-            material = primitive.material
+        def _draw(self, primitive, pose, program, seg: bool) -> None:
+            """pyrender's `_bind_and_draw_primitive` for a colour or a segmentation pass."""
             self._set(program, "M", pose)
             primitive._bind()
+            if seg:
+                GL.glEnable(GL.GL_CULL_FACE)
+                GL.glEnable(GL.GL_BLEND)
+                GL.glCullFace(GL.GL_BACK)
+                GL.glBlendFunc(GL.GL_ONE, GL.GL_ZERO)
+                GL.glPolygonMode(GL.GL_FRONT_AND_BACK, GL.GL_FILL)
+            else:
+                self._bind_material(primitive.material, program)
+            GL.glDisable(GL.GL_PROGRAM_POINT_SIZE)
+            if primitive.mode == pyrender.constants.GLTF.POINTS:
+                GL.glEnable(GL.GL_PROGRAM_POINT_SIZE)
+                GL.glPointSize(self.point_size)
+            instances = 1 if primitive.poses is None else len(primitive.poses)
+            if primitive.indices is not None:
+                GL.glDrawElementsInstanced(primitive.mode, primitive.indices.size, GL.GL_UNSIGNED_INT,
+                                           None, instances)
+            else:
+                GL.glDrawArraysInstanced(primitive.mode, 0, len(primitive.positions), instances)
+            primitive._unbind()
+
+        def _bind_material(self, material, program) -> None:
+            """A colour pass's textures, material uniforms and GL state, as pyrender sets them."""
+            for flag, attribute, uniform in textures:
+                if material.tex_flags & flag:
+                    self._bind_texture(getattr(material, attribute), f"material.{uniform}", program)
             self._set(program, "material.emissive_factor", material.emissiveFactor)
             if isinstance(material, pyrender.MetallicRoughnessMaterial):
                 self._set(program, "material.base_color_factor", material.baseColorFactor)
                 self._set(program, "material.metallic_factor", material.metallicFactor)
                 self._set(program, "material.roughness_factor", material.roughnessFactor)
-            else:
+            elif isinstance(material, pyrender.SpecularGlossinessMaterial):
                 self._set(program, "material.diffuse_factor", material.diffuseFactor)
                 self._set(program, "material.specular_factor", material.specularFactor)
                 self._set(program, "material.glossiness_factor", material.glossinessFactor)
@@ -166,16 +205,5 @@ def lean_renderer_class(pyrender):
             else:
                 GL.glEnable(GL.GL_CULL_FACE)
                 GL.glCullFace(GL.GL_BACK)
-            GL.glDisable(GL.GL_PROGRAM_POINT_SIZE)
-            if primitive.mode == pyrender.constants.GLTF.POINTS:
-                GL.glEnable(GL.GL_PROGRAM_POINT_SIZE)
-                GL.glPointSize(self.point_size)
-            instances = 1 if primitive.poses is None else len(primitive.poses)
-            if primitive.indices is not None:
-                GL.glDrawElementsInstanced(primitive.mode, primitive.indices.size, GL.GL_UNSIGNED_INT,
-                                           None, instances)
-            else:
-                GL.glDrawArraysInstanced(primitive.mode, 0, len(primitive.positions), instances)
-            primitive._unbind()
 
     return LeanRenderer
