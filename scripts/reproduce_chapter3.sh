@@ -14,8 +14,7 @@
 # single-threaded runs make better use of 2 cores than one run on both), SEEDS (default 0 1 2) and
 # the step counts below. See benchmarks/PERF.md for what a run costs.
 set -euo pipefail
-source "$(dirname "$0")/reproduce_args.sh" runs/chapter3 "$@"
-jobs=${JOBS:-2}
+source "$(dirname "$0")/reproduce_lib.sh" runs/chapter3 "$@"
 threads=${THREADS:-1}
 seeds=${SEEDS:-0 1 2}
 mkdir -p "$runs"
@@ -40,16 +39,14 @@ for dataset in distractor shapenet1d shapenet2d pascal1d; do
 ensure_dataset; ensure_dataset(DATASETS.get(sys.argv[1]), 'small')" "$dataset"
 done
 
-failed=0
 run() {  # run DATASET STEPS mvbench-run-args...: one seed ($seed), in the background, $jobs at once
     local dataset=$1 steps=$2
     shift 2
     local name
     name=$(printf '%s' "$dataset $* seed-$seed" | sed -e 's/--method //; s/--hparam //g; s/--//g' | tr ' ' '_')
-    while [[ $(jobs -rp | wc -l) -ge $jobs ]]; do wait -n || failed=1; done
     echo "== $dataset: $* ($steps steps, seed $seed)"
-    "$mvbench" run --dataset "$dataset" --preset small --seeds "$seed" --steps "$steps" --out "$runs" \
-        --threads "$threads" --resume --quiet "$@" ${extra[@]+"${extra[@]}"} >"$runs/$name.log" 2>&1 &
+    start_job "$runs/$name.log" "$mvbench" run --dataset "$dataset" --preset small --seeds "$seed" \
+        --steps "$steps" --out "$runs" --threads "$threads" --resume --quiet "$@" ${extra[@]+"${extra[@]}"}
 }
 
 for seed in $seeds; do
@@ -80,9 +77,5 @@ for seed in $seeds; do
         run pascal1d $MAML_PASCAL1D --method maml $mr
     done
 done
-while [[ $(jobs -rp | wc -l) -gt 0 ]]; do wait -n || failed=1; done
-if [[ $failed != 0 ]]; then
-    echo "some runs failed: see $runs/*.log" >&2
-    exit 1
-fi
+wait_jobs
 "$mvbench" report "$runs" --out "$board"

@@ -9,15 +9,14 @@
 # RUNS (default runs/chapter4) holds the records and checkpoints, BOARD (default leaderboard) the
 # tables. Resumable: rerun the same command after an interruption; finished runs are kept (a
 # record's --steps must match), interrupted ones continue from their last checkpoint with the same
-# result; a missing dataset is generated first (Occlusion-MCMS small: about 12 minutes on 2 cores,
-# PBR-MCMS small: about 5). 21 runs of 6.5-10 minutes, two at a time: about 1 h 40 min in all.
+# result; a missing dataset is generated first (Occlusion-MCMS small: about 5 minutes on 2 cores,
+# PBR-MCMS small: about 4). 21 runs of 6.5-10 minutes, two at a time: about 1 h 40 min in all.
 # Environment: POSE_STEPS (default 1000: the registry's small default, which the published
 # records ran), JOBS (runs at once, default 2: each pose run uses one torch thread, so two share a
 # 2-core machine), PBR (default 1; 0 leaves out the PBR -> Occlusion runs).
 set -euo pipefail
-source "$(dirname "$0")/reproduce_args.sh" runs/chapter4 "$@"
+source "$(dirname "$0")/reproduce_lib.sh" runs/chapter4 "$@"
 steps=${POSE_STEPS:-1000}
-jobs=${JOBS:-2}
 mkdir -p "$runs"
 
 python=${PYTHON:-.venv/bin/python}
@@ -29,14 +28,12 @@ for dataset in $datasets; do
 ensure_dataset; ensure_dataset(DATASETS.get(sys.argv[1]), 'small')" "$dataset"
 done
 
-failed=0
 run() {  # run NAME mvbench-run-args...: one seed, in the background, at most $jobs at once
     local name=$1
     shift
-    while [[ $(jobs -rp | wc -l) -ge $jobs ]]; do wait -n || failed=1; done
     echo "== $name: $* ($steps steps)"
-    "$mvbench" run --preset small --steps "$steps" --out "$runs" --resume --quiet "$@" \
-        ${extra[@]+"${extra[@]}"} >"$runs/$name.log" 2>&1 &
+    start_job "$runs/$name.log" "$mvbench" run --preset small --steps "$steps" --out "$runs" --resume --quiet \
+        "$@" ${extra[@]+"${extra[@]}"}
 }
 
 for seed in 0 1 2; do
@@ -55,9 +52,5 @@ if [[ ${PBR:-1} == 1 ]]; then
         done
     done
 fi
-while [[ $(jobs -rp | wc -l) -gt 0 ]]; do wait -n || failed=1; done
-if [[ $failed != 0 ]]; then
-    echo "some runs failed: see $runs/*.log" >&2
-    exit 1
-fi
+wait_jobs
 "$mvbench" report "$runs" --out "$board"

@@ -1,0 +1,33 @@
+# Sourced by the reproduce_chapter*.sh scripts: their shared command line and job control.
+#
+# Command line: [RUNS [BOARD]] [-- extra mvbench run flags]. Sets runs (default: $1 of the `source`
+# line), board (default leaderboard), extra (an array), mvbench (default .venv/bin/mvbench, or
+# $MVBENCH) and jobs ($JOBS, default 2: runs at once).
+runs=$1
+shift
+board=leaderboard
+if [[ $# -gt 0 && $1 != -- ]]; then runs=$1; shift; fi
+if [[ $# -gt 0 && $1 != -- ]]; then board=$1; shift; fi
+if [[ $# -gt 0 && $1 == -- ]]; then shift; fi
+extra=("$@")
+mvbench=${MVBENCH:-.venv/bin/mvbench}
+jobs=${JOBS:-2}
+pids=()
+
+start_job() {  # start_job LOG command...: in the background, once fewer than $jobs are running
+    local log=$1
+    shift
+    while [[ $(jobs -rp | wc -l) -ge $jobs ]]; do sleep 2; done
+    "$@" >"$log" 2>&1 &
+    pids+=($!)
+}
+
+wait_jobs() {  # wait for every job start_job started; fails if any of them failed
+    local pid failed=0
+    for pid in ${pids[@]+"${pids[@]}"}; do wait "$pid" || failed=1; done
+    pids=()
+    if [[ $failed != 0 ]]; then
+        echo "some runs failed: see $runs/*.log" >&2
+        return 1
+    fi
+}
