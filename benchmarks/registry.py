@@ -124,8 +124,8 @@ METHODS.register("maml", MethodEntry(
 POSE = ("mcms-occlusion", "mcms-pbr", "mcms-toy")
 # On a CPU the three pose methods share 64-wide layers (the thesis' Table 4.7 has 128: --hparam
 # hidden=128), so that they differ in the decoder only. Steps: tiny is a quick look (the demo), small
-# is what the published chapter-4 records ran (about 9 minutes with two runs sharing 2 cores, the
-# best checkpoints at steps 400-1,000 of 1,000: benchmarks/PERF.md, leaderboard/chapter4.md).
+# is what the published chapter-4 records ran (5-8 minutes with two runs sharing 2 cores, the
+# best checkpoints at steps 500-1,000 of 1,000: benchmarks/PERF.md, leaderboard/chapter4.md).
 _POSE_DEFAULTS = {"hidden": 64}
 _POSE_SMOKE = {"hidden": 16, "feature_dim": 8, "width": 4, "point_width": 8, "kp_points": 8}
 _POSE_STEPS = {"tiny": 60, "small": 1000}
