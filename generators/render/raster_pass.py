@@ -129,13 +129,17 @@ def lean_renderer_class(pyrender):
                 GL.glUniform1i(loc, value)
 
         def _set_lights(self, scene, program) -> None:
-            """pyrender's `_bind_lighting` without shadows, for at most MAX_N_LIGHTS of each kind."""
+            """pyrender's `_bind_lighting` without shadows, for at most MAX_N_LIGHTS of each kind, the
+            lights of a kind in a fixed order."""
             self._set(program, "ambient_light", np.asarray(scene.ambient_light))
             self._set(program, "n_directional_lights", len(scene.directional_light_nodes))
             self._set(program, "n_spot_lights", len(scene.spot_light_nodes))
             self._set(program, "n_point_lights", len(scene.point_light_nodes))
             counts = {"point": 0, "spot": 0, "directional": 0}
-            for node in scene.light_nodes:
+            added = getattr(scene, "added", {})
+            # In the order of adding: pyrender walks a set, whose order follows memory addresses, and
+            # the shader sums the lights in index order, so the last bit of a pixel changed between runs.
+            for node in sorted(scene.light_nodes, key=lambda n: added.get(n, 0)):
                 light, pose = node.light, scene.get_pose(node)
                 if isinstance(light, pyrender.PointLight):
                     base = f"point_lights[{counts['point']}]."
