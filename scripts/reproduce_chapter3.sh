@@ -32,12 +32,7 @@ MAML_SHAPENET2D=${MAML_SHAPENET2D:-2700}
 CNP_PASCAL1D=${CNP_PASCAL1D:-650}
 MAML_PASCAL1D=${MAML_PASCAL1D:-650}
 
-python=${PYTHON:-.venv/bin/python}
-# Generate the datasets first, one at a time (runs side by side must not both generate one).
-for dataset in distractor shapenet1d shapenet2d pascal1d; do
-    "$python" -c "import sys; from benchmarks.registry import DATASETS; from benchmarks.runner import \
-ensure_dataset; ensure_dataset(DATASETS.get(sys.argv[1]), 'small')" "$dataset"
-done
+ensure_datasets distractor shapenet1d shapenet2d pascal1d
 
 run() {  # run DATASET STEPS mvbench-run-args...: one seed ($seed), in the background, $jobs at once
     local dataset=$1 steps=$2

@@ -10,7 +10,7 @@
 # tables. Resumable: rerun the same command after an interruption; finished runs are kept (a
 # record's --steps must match), interrupted ones continue from their last checkpoint with the same
 # result; a missing dataset is generated first (Occlusion-MCMS small: about 5 minutes on 2 cores,
-# PBR-MCMS small: about 4). 21 runs of 6.5-10 minutes, two at a time: about 1 h 40 min in all.
+# PBR-MCMS small: about 4). 21 runs of 5-10 minutes, two at a time: about 1 h 20-40 min in all.
 # Environment: POSE_STEPS (default 1000: the registry's small default, which the published
 # records ran), JOBS (runs at once, default 2: each pose run uses one torch thread, so two share a
 # 2-core machine), PBR (default 1; 0 leaves out the PBR -> Occlusion runs).
@@ -19,14 +19,9 @@ source "$(dirname "$0")/reproduce_lib.sh" runs/chapter4 "$@"
 steps=${POSE_STEPS:-1000}
 mkdir -p "$runs"
 
-python=${PYTHON:-.venv/bin/python}
 datasets=mcms-occlusion
 if [[ ${PBR:-1} == 1 ]]; then datasets="mcms-occlusion mcms-pbr"; fi
-# Generate the datasets first, one at a time (runs side by side must not both generate one).
-for dataset in $datasets; do
-    "$python" -c "import sys; from benchmarks.registry import DATASETS; from benchmarks.runner import \
-ensure_dataset; ensure_dataset(DATASETS.get(sys.argv[1]), 'small')" "$dataset"
-done
+ensure_datasets $datasets
 
 run() {  # run NAME mvbench-run-args...: one seed, in the background, at most $jobs at once
     local name=$1

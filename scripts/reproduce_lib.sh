@@ -2,7 +2,7 @@
 #
 # Command line: [RUNS [BOARD]] [-- extra mvbench run flags]. Sets runs (default: $1 of the `source`
 # line), board (default leaderboard), extra (an array), mvbench (default .venv/bin/mvbench, or
-# $MVBENCH) and jobs ($JOBS, default 2: runs at once).
+# $MVBENCH), python (default .venv/bin/python, or $PYTHON) and jobs ($JOBS, default 2: runs at once).
 runs=$1
 shift
 board=leaderboard
@@ -11,8 +11,19 @@ if [[ $# -gt 0 && $1 != -- ]]; then board=$1; shift; fi
 if [[ $# -gt 0 && $1 == -- ]]; then shift; fi
 extra=("$@")
 mvbench=${MVBENCH:-.venv/bin/mvbench}
+python=${PYTHON:-.venv/bin/python}
 jobs=${JOBS:-2}
 pids=()
+
+# ensure_datasets NAME...: generate the missing small ones first, one at a time (runs side by side
+# must not both generate one).
+ensure_datasets() {
+    local dataset
+    for dataset in "$@"; do
+        "$python" -c "import sys; from benchmarks.registry import DATASETS; from benchmarks.runner import \
+ensure_dataset; ensure_dataset(DATASETS.get(sys.argv[1]), 'small')" "$dataset"
+    done
+}
 
 start_job() {  # start_job LOG command...: in the background, once fewer than $jobs are running
     local log=$1

@@ -12,11 +12,13 @@ more lights than a program holds, normals passes, depth-only) goes to pyrender's
 
 from __future__ import annotations
 
+import functools
 import weakref
 
 import numpy as np
 
 
+@functools.cache
 def lean_renderer_class(pyrender):
     """The `LeanRenderer` class for an imported ``pyrender`` (imported late: the GL platform is
     chosen by an environment variable read at import)."""
@@ -63,6 +65,10 @@ def lean_renderer_class(pyrender):
             for node in self._visible_sorted(scene):
                 if seg and node not in seg_node_map:
                     continue
+                if seg:
+                    color = seg_node_map[node]
+                    color = (np.repeat(color, 3) if not isinstance(color, (list, tuple, np.ndarray))
+                             else np.asanyarray(color)) / 255.0
                 for primitive in node.mesh.primitives:
                     program = self._program(primitive, flags)
                     program._bind()
@@ -74,9 +80,6 @@ def lean_renderer_class(pyrender):
                         if not seg:
                             self._set_lights(scene, program)
                     if seg:
-                        color = seg_node_map[node]
-                        color = (np.repeat(color, 3) if not isinstance(color, (list, tuple, np.ndarray))
-                                 else np.asanyarray(color)) / 255.0
                         self._set(program, "color", color)
                     self._draw(primitive, scene.get_pose(node), program, seg)
                     self._reset_active_textures()
