@@ -60,36 +60,38 @@ METHODS: Registry[MethodEntry] = Registry("method")
 TAU = 2 * 3.141592653589793
 
 # The thesis' image-regression benchmarks (chapter 3). Fingerprints are of seed 0 on the pinned
-# software (requirements/constraints.txt); a recipe change bumps its version and these on purpose.
+# software (requirements/constraints.txt) under `generators.portable`'s CPU settings (measured on an
+# AMD EPYC, 2026-12-18; the earlier pins, made on Intel Xeons without those settings, do not
+# regenerate elsewhere); a recipe change bumps its version and these on purpose.
 DATASETS.register("distractor", BenchmarkDataset(
     "distractor", "distractor", inputs=("image",), label="centre", label_kind="vector",
     metrics=("pixel_err",), headline="pixel_err",
-    fingerprints={"tiny": "4c52e60cfd3287fd10e2f28fe9a3fead0b7e8c0b2dcf2433a33522702619246e",
+    fingerprints={"tiny": "929aa4c7b3b99ec1e9ef7606411ade293eea3d7add9bbf641142b92a3a0971c1",
                   "small": "8f80db5d4b0da254e867e80dee65dcab154a3f6e51499ccd195371d98b660592"}))
 DATASETS.register("shapenet1d", BenchmarkDataset(
     "shapenet1d", "shapenet1d", inputs=("image",), label="azimuth", label_kind="angle", label_period=TAU,
     metrics=("angular_err_deg", "cos_sin_loss"), headline="angular_err_deg",
-    fingerprints={"tiny": "e6115525b86736a2601a2b8a0b8a420e477fdfea0e054177d2d4d0d4a10e67c2",
+    fingerprints={"tiny": "8f2fa7d0020acecce620b84a2852b397ccdf5c5ac43fca3e78ce4f1f6a33b2a7",
                   "small": "e85559a012961c34990d847d19f4395e382dcf08fb56179b6545ce7b41c8b9b9"}))
 DATASETS.register("shapenet2d", BenchmarkDataset(
     "shapenet2d", "shapenet2d", inputs=("image",), label="quaternion", label_kind="quaternion",
     metrics=("quat_loss",), headline="quat_loss",
-    fingerprints={"tiny": "2eea22a3e26e5f1d84d6f45f94484ebdc3c04ef21661ec051aa5bb68c4ab7939",
+    fingerprints={"tiny": "e71de5b102d592c4da954df727fc6cfb8bab688d50000928bb60345b0e5a59c6",
                   "small": "801eb20a5f9164c047c98600fde08b24b9fb65b1bd578bb27fc375cad1f61a51"}))
 DATASETS.register("pascal1d", BenchmarkDataset(
     "pascal1d", "pascal1d", inputs=("image",), label="azimuth_norm", label_kind="vector",
     metrics=("mse",), headline="mse",
-    fingerprints={"tiny": "525d2b78dcf3b0b7731d65e547b648c7d0575fc1c48d5746e9b6298eb395409f",
+    fingerprints={"tiny": "66b11ebc8e616966fd648ea0083e0c4bf0625a51d60f2dcef3dc2608826c7c61",
                   "small": "058331ac1fe3f1387b243bc1bb4325023c7e35c997b3fe2bfecdf095b9ff639f"}))
 # The 6D-pose benchmarks (chapter 4) on MCMS: a task is one queried object; 2-8 of its 12 images of a
 # training batch are the context (Sec. 4.5.3), evaluation uses 4. The thesis samples 18 objects per
 # iteration; 4 here, for a CPU (see benchmarks/PERF.md).
 POSE_METRICS = ("add", "add_s", "add_or_add_s", "add_acc_0.1", "add_s_acc_0.1", "add_or_add_s_acc_0.1",
                 "kp_l1")
-_MCMS_TINY = {"occlusion": "dc2b47f4c954134223e91348016f6a1e6fee6b5d69be38fe6fbd66b914d83c0e",
-              "pbr": "181d56ccbf299aa1773ce08fe814233852f1b4455a6552c99483f2c30bb32179",
-              "toy": "98ec3ec66311620c6c88740f523e79728458709a6128a0d385813f7eaeff04a3"}
-_MCMS_SMALL = {"occlusion": {"small": "ad51b20e32502c2cf0838ed25fc75e1d926869a74e2371d0a1998812cbf6cba9"},
+_MCMS_TINY = {"occlusion": "86f204869ea8a225554a7baf05e1092f53dbb8c5e5f7bb2fb80fd28e021ec393",
+              "pbr": "501dd5e73c98559266972f5e8499587f0cf66284abba24cbbd9b16375c34a69a",
+              "toy": "fd542f1bd75b54065d55f83ec4ba52bfba5e0ce7de99abb79d27ccf0750e3555"}
+_MCMS_SMALL = {"occlusion": {"small": "20c059e111bfd00475d295bdd4aa228b7fc13dd6f413a4000b1865a2d43c57e4"},
                "pbr": {"small": "1295df255f8435b876535040deb48554d1136dd43d279853c98bb252637580ec"}}
 for _variant, _config in (("occlusion", {"occlusion": 0.2}), ("pbr", {"variant": "pbr"}),
                           ("toy", {"variant": "toy"})):

@@ -33,6 +33,7 @@ from benchmarks.labels import run_label
 from benchmarks.pose_task import PoseTask
 from benchmarks.registry import DATASETS, METHODS, BenchmarkDataset, methods_for
 from benchmarks.regression_task import EVAL_SPLITS, TEST_SPLITS, RegressionTask, evaluate, score
+from generators import portable
 from generators.dataset import Dataset, open_dataset
 from generators.errors import UsageError
 from generators.registry import resolve
@@ -99,6 +100,8 @@ def ensure_dataset(bench: BenchmarkDataset, preset: str, log=print) -> Dataset:
     location, recipe, config = dataset_location(bench, preset)
     if not Path(location, CARD_FILE).exists():
         log(f"dataset {bench.name} ({preset}) not found; generating it into {location}")
+        if portable.warning():
+            log(f"warning: {portable.warning()}")
         make_dataset(recipe, config, location, seed=bench.seed, preset=preset)
     dataset = open_dataset(location)
     pinned = bench.fingerprints.get(preset)

@@ -119,11 +119,12 @@ class Scene:
 
 @dataclass
 class Frame:
-    """What a renderer returns. depth is z in the camera frame (metres), 0 where nothing is hit;
-    instance holds `SceneObject.instance_id` per pixel (0: background)."""
+    """What a renderer returns. depth is z in the camera frame (metres), 0 where nothing is hit
+    (None where the caller asked for no depth); instance holds `SceneObject.instance_id` per pixel
+    (0: background)."""
 
     rgb: np.ndarray  # (H, W, 3) uint8
-    depth: np.ndarray  # (H, W) float32
+    depth: np.ndarray | None  # (H, W) float32
     instance: np.ndarray  # (H, W) uint16
     alpha: np.ndarray | None = None  # (H, W) uint8 coverage of the objects, before the background
     normals: np.ndarray | None = None  # (H, W, 3) float32, camera frame

@@ -8,6 +8,8 @@ from pathlib import Path
 
 import pytest
 
+import generators  # noqa: F401  (before anything loads NumPy: it sets NumPy's CPU settings)
+
 ROOT = Path(__file__).resolve().parents[1]
 TOY_REF = "tests.generators.toy_recipe:Toy"
 

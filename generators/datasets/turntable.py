@@ -124,9 +124,11 @@ def place(cam: Camera, asset: Asset, R: np.ndarray, t: np.ndarray, instance_id: 
 
 
 def draw(scene: Scene, renderer: str) -> Frame:
-    """Render without the instance pass on the raster backend (the recipes get their masks from
-    depth and geometry)."""
-    return render(scene, renderer, instances=False) if renderer == "raster" else render(scene, renderer)
+    """Render without the instance pass and the depth readback on the raster backend (the recipes
+    get their masks from the coverage, `coverage`, and geometry)."""
+    if renderer == "raster":
+        return render(scene, renderer, instances=False, depth=False)
+    return render(scene, renderer)
 
 
 def grey(rgb: np.ndarray) -> np.ndarray:

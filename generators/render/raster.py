@@ -253,18 +253,25 @@ def _segment(ctx: _Context, nodes: list[list], codes: list[int]) -> np.ndarray:
     return _segment_with_depth(ctx, nodes, codes)[0]
 
 
-def render(scene: Scene, instances: bool = True) -> Frame:
+def render(scene: Scene, instances: bool = True, depth: bool = True) -> Frame:
     """Colour, depth and (unless ``instances=False``) the instance map of ``scene``. With the
-    instance map, depth comes from its pass (see `_segment_with_depth`): masks and depth agree."""
+    instance map, depth comes from its pass (see `_segment_with_depth`): masks and depth agree.
+    ``depth=False`` (with ``instances=False``) leaves depth out (None): the colour pass then skips
+    reading it back."""
     pyrender = _pyrender()
     ctx, nodes = _prepare(scene)
-    rgba, depth = ctx.renderer.render(ctx.world, flags=pyrender.RenderFlags.RGBA)
+    lean = ctx.renderer._renderer
+    lean.read_depth = depth or instances
+    try:
+        rgba, z = ctx.renderer.render(ctx.world, flags=pyrender.RenderFlags.RGBA)
+    finally:
+        lean.read_depth = True
     rgb, alpha = _composite(rgba, scene.background)
     cam = scene.camera
     instance = np.zeros((cam.height, cam.width), np.uint16)
     if instances and scene.objects:
-        instance, depth = _segment_with_depth(ctx, nodes, [obj.instance_id for obj in scene.objects])
-    return Frame(rgb=rgb, depth=depth.astype(np.float32), instance=instance, alpha=alpha)
+        instance, z = _segment_with_depth(ctx, nodes, [obj.instance_id for obj in scene.objects])
+    return Frame(rgb=rgb, depth=None if z is None else z.astype(np.float32), instance=instance, alpha=alpha)
 
 
 def instance_map(scene: Scene) -> np.ndarray:

@@ -6,13 +6,16 @@ again for each primitive, and looks each uniform's location up again on each cal
 draws the same primitives with the same programs, uniform values and GL state, in pyrender's order
 made deterministic (`_visible_sorted`), so its frames are pyrender's. But it sorts only the visible
 nodes, binds the camera and lights once per program and frame, remembers uniform locations, and
-skips the context update while the scene holds the same meshes. What it does not cover (shadows,
-more lights than a program holds, normals passes, depth-only) goes to pyrender's own pass.
+skips the context update while the scene holds the same meshes. A uniform is set only when its
+value differs from the one its program holds (GL keeps a program's uniforms between draws and
+frames), and a colour pass can skip the depth readback (`read_depth`). What it does not cover
+(shadows, more lights than a program holds, normals passes, depth-only) goes to pyrender's own pass.
 """
 
 from __future__ import annotations
 
 import functools
+import sys
 import weakref
 
 import numpy as np
@@ -39,7 +42,10 @@ def lean_renderer_class(pyrender):
         def __init__(self, *args, **kwargs) -> None:
             super().__init__(*args, **kwargs)
             self._locations: dict[tuple[int, str], int] = {}
+            self._values: dict[tuple[int, int], bytes] = {}  # (program, location) -> value it holds
             self._programs: weakref.WeakKeyDictionary = weakref.WeakKeyDictionary()  # primitive -> programs
+            # False: a colour pass returns (colour, None), without blitting and reading back depth
+            self.read_depth = True
 
         def _update_context(self, scene, flags):
             """Skipped while the scene holds the same meshes and no shadows are asked for: then
@@ -51,6 +57,7 @@ def lean_renderer_class(pyrender):
         def _forward_pass(self, scene, flags, seg_node_map=None):
             lights = (scene.directional_light_nodes, scene.spot_light_nodes, scene.point_light_nodes)
             if flags & ~flags_covered or any(len(nodes) > MAX_N_LIGHTS for nodes in lights):
+                self._values.clear()  # pyrender's pass sets uniforms behind the cache's back
                 return super()._forward_pass(scene, flags, seg_node_map)
             seg = bool(flags & RenderFlags.SEG)
             seg_node_map = seg_node_map or {}
@@ -88,6 +95,22 @@ def lean_renderer_class(pyrender):
             GL.glFlush()
             return self._read_main_framebuffer(scene, flags)
 
+        def _read_main_framebuffer(self, scene, flags):
+            """pyrender's readback, without the depth buffer's blit and read when ``read_depth`` is
+            off and this is a colour pass: the colour is resolved and read exactly as pyrender does."""
+            colour_only = not (self.read_depth or flags & (RenderFlags.DEPTH_ONLY | RenderFlags.SEG))
+            if not colour_only or sys.platform == "darwin":
+                return super()._read_main_framebuffer(scene, flags)
+            width, height = self._main_fb_dims
+            GL.glBindFramebuffer(GL.GL_READ_FRAMEBUFFER, self._main_fb_ms)
+            GL.glBindFramebuffer(GL.GL_DRAW_FRAMEBUFFER, self._main_fb)
+            GL.glBlitFramebuffer(0, 0, width, height, 0, 0, width, height, GL.GL_COLOR_BUFFER_BIT,
+                                 GL.GL_LINEAR)
+            GL.glBindFramebuffer(GL.GL_READ_FRAMEBUFFER, self._main_fb)
+            layout, channels = (GL.GL_RGBA, 4) if flags & RenderFlags.RGBA else (GL.GL_RGB, 3)
+            pixels = GL.glReadPixels(0, 0, width, height, layout, GL.GL_UNSIGNED_BYTE)
+            return np.flip(np.frombuffer(pixels, np.uint8).reshape(height, width, channels), axis=0), None
+
         def _program(self, primitive, flags):
             """pyrender's program for ``primitive`` under ``flags``, looked up once: a primitive's
             buffers and material, which choose it, do not change once it is drawn."""
@@ -114,21 +137,33 @@ def lean_renderer_class(pyrender):
             return order
 
         def _set(self, program, name: str, value) -> None:
-            """``program.set_uniform`` for the types this pass sets, with the location remembered;
-            like pyrender, a name the program does not use is skipped."""
+            """``program.set_uniform`` for the types this pass sets, with the location remembered and
+            the call skipped when the program holds that value already; like pyrender, a name the
+            program does not use is skipped."""
             key = (id(program), name)
             loc = self._locations.get(key)
             if loc is None:
                 loc = self._locations[key] = GL.glGetUniformLocation(program._program_id, name)
             if loc == -1:
                 return
+            if isinstance(value, np.ndarray):
+                value = value.astype(np.float32)
+                held = value.tobytes()
+            elif isinstance(value, (float, int)):
+                held = (type(value), value)
+            else:  # pyrender skips other scalar types
+                return
+            slot = (key[0], loc)
+            if self._values.get(slot) == held:
+                return
+            self._values[slot] = held
             if isinstance(value, np.ndarray) and value.ndim == 2:
-                GL.glUniformMatrix4fv(loc, 1, GL.GL_TRUE, value.astype(np.float32))
+                GL.glUniformMatrix4fv(loc, 1, GL.GL_TRUE, value)
             elif isinstance(value, np.ndarray):
-                uniform_vectors[value.shape[0]](loc, 1, value.astype(np.float32))
+                uniform_vectors[value.shape[0]](loc, 1, value)
             elif isinstance(value, float):
                 GL.glUniform1f(loc, value)
-            elif isinstance(value, int):  # pyrender skips other scalar types
+            else:
                 GL.glUniform1i(loc, value)
 
         def _set_lights(self, scene, program) -> None:

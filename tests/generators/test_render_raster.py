@@ -98,8 +98,42 @@ def test_lean_pass_draws_what_pyrender_draws():
         ctx.renderer._platform.make_current()
         own_rgb, own_depth = pyrender.Renderer._forward_pass(
             renderer, ctx.world, flags | pyrender.RenderFlags.OFFSCREEN, **kwargs)
+        renderer._values.clear()  # pyrender's pass set uniforms behind the lean pass's cache
         assert np.array_equal(lean_rgb, own_rgb) and np.array_equal(lean_depth, own_depth)
         assert (lean_depth > 0).sum() > 500 and len(np.unique(lean_rgb[..., 0])) > 2
+
+
+def test_lean_pass_sets_what_changed_between_frames():
+    """The lean pass skips a uniform whose program holds its value already: frames of different
+    scenes drawn one after another (camera, lights, ambient, poses and materials all change) equal
+    pyrender's own pass on each scene, and the colour-only readback (depth=False) the full one."""
+    pyrender = raster._pyrender()
+    first = _two_objects_three_lights()
+    second = _two_objects_three_lights()
+    second.camera = _camera(size=96, eye=(0.3, -1.4, 0.5))
+    second.lights = [Light("point", np.array([0.4, -1, 0.9]), intensity=5.0),
+                     Light("directional", np.array([0, -1, 0.2]))]
+    second.ambient = 0.35
+    cube = SceneObject(_cube(0.3, (0.7, 0.7, 0.1)), rigid(t=[0.0, 0.1, 0.05]), 1)
+    second.objects = [cube, first.objects[0]]
+    flags = pyrender.RenderFlags.RGBA
+    expected = []
+    for scene in (first, second):
+        render(scene)
+        ctx, _ = raster._prepare(scene)
+        ctx.renderer._platform.make_current()
+        renderer = ctx.renderer._renderer
+        own = pyrender.Renderer._forward_pass(renderer, ctx.world, flags | pyrender.RenderFlags.OFFSCREEN)
+        expected.append(own)
+        renderer._values.clear()
+    assert not np.array_equal(expected[0][0], expected[1][0])
+    for scene, (own_rgba, own_depth) in zip((first, second, first, second), expected * 2, strict=True):
+        ctx, _ = raster._prepare(scene)
+        rgba, depth = ctx.renderer.render(ctx.world, flags=flags)
+        assert np.array_equal(rgba, own_rgba) and np.array_equal(depth, own_depth)
+        full, colour_only = render(scene, instances=False), render(scene, instances=False, depth=False)
+        assert colour_only.depth is None and full.depth is not None
+        assert np.array_equal(colour_only.rgb, full.rgb) and np.array_equal(colour_only.alpha, full.alpha)
 
 
 def test_parts_at_one_pose_are_drawn_in_the_order_they_were_added():
