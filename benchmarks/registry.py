@@ -92,7 +92,7 @@ _MCMS_TINY = {"occlusion": "86f204869ea8a225554a7baf05e1092f53dbb8c5e5f7bb2fb80f
               "pbr": "501dd5e73c98559266972f5e8499587f0cf66284abba24cbbd9b16375c34a69a",
               "toy": "fd542f1bd75b54065d55f83ec4ba52bfba5e0ce7de99abb79d27ccf0750e3555"}
 _MCMS_SMALL = {"occlusion": {"small": "20c059e111bfd00475d295bdd4aa228b7fc13dd6f413a4000b1865a2d43c57e4"},
-               "pbr": {"small": "1295df255f8435b876535040deb48554d1136dd43d279853c98bb252637580ec"}}
+               "pbr": {"small": "a1ad02de1aa164865e3fcfd7c8f200b94478b2eab751cc66c77c40c4db8b0898"}}
 for _variant, _config in (("occlusion", {"occlusion": 0.2}), ("pbr", {"variant": "pbr"}),
                           ("toy", {"variant": "toy"})):
     DATASETS.register(f"mcms-{_variant}", BenchmarkDataset(
