@@ -1,3 +1,1 @@
 """baselines."""
-
-from generators import portable  # noqa: F401  (before NumPy loads: see generators/portable.py)

@@ -7,9 +7,12 @@
 #
 # RUNS (default runs/chapter3) holds the records, checkpoints and one log per run, BOARD (default
 # leaderboard) the tables. Resumable: rerun the same command after an interruption; finished runs
-# are kept (a record's --steps must match), interrupted ones continue from their last checkpoint
-# with the same result, missing datasets are generated first. 66 runs (22 configurations x 3
-# seeds), seed 0 of every configuration first, so that one seed of every table exists early.
+# are kept (a record's --steps must match), and so are the published ones in BOARD/results (copied
+# into RUNS first: on a fresh clone the grid goes on from what was committed), interrupted ones
+# continue from their last checkpoint with the same result, missing datasets are generated first.
+# `bash scripts/publish_records.sh RUNS` copies finished records into BOARD/results. 66 runs (22
+# configurations x 3 seeds), seed 0 of every configuration first, so that one seed of every table
+# exists early.
 # Environment: JOBS (runs at once, default 2, each on THREADS torch threads, default 1: two
 # single-threaded runs make better use of 2 cores than one run on both), SEEDS (default 0 1 2) and
 # the step counts below. See benchmarks/PERF.md for what a run costs.
@@ -33,6 +36,7 @@ CNP_PASCAL1D=${CNP_PASCAL1D:-650}
 MAML_PASCAL1D=${MAML_PASCAL1D:-650}
 
 ensure_datasets distractor shapenet1d shapenet2d pascal1d
+for dataset in distractor shapenet1d shapenet2d pascal1d; do restore_records "$dataset-small"; done
 
 run() {  # run DATASET STEPS mvbench-run-args...: one seed ($seed), in the background, $jobs at once
     local dataset=$1 steps=$2
