@@ -22,6 +22,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from generators.media import cv2  # OpenCV, imported after its EXR switch is set
 from generators.render.raster_pass import lean_renderer_class
 from generators.scene import Frame, Scene
 
@@ -229,7 +230,23 @@ def _place_lights(ctx: _Context, lights) -> None:
 
 
 def _composite(rgba: np.ndarray, background) -> tuple[np.ndarray, np.ndarray]:
-    """pyrender's RGBA is premultiplied by coverage: out = rgb + background * (1 - alpha)."""
+    """pyrender's RGBA is premultiplied by coverage: out = rgb + background * (1 - alpha), rounded.
+    Over white that is the integer sum rgb + 255 - alpha and over black rgb itself, so those two
+    take OpenCV's saturating uint8 arithmetic, 20x faster than the float formula and the same bytes
+    (checked for every colour and coverage in tests/generators/test_render_raster.py)."""
+    if not (isinstance(background, np.ndarray) and background.ndim == 3):
+        level = np.asarray(background, np.float32) * 255.0
+        if level.shape == (3,) and (np.all(level == 255.0) or np.all(level == 0.0)):
+            rgba = np.ascontiguousarray(rgba)
+            alpha = cv2.extractChannel(rgba, 3)
+            rgb = cv2.cvtColor(rgba, cv2.COLOR_RGBA2RGB)
+            if level[0] == 255.0:
+                rgb = cv2.add(rgb, cv2.cvtColor(cv2.bitwise_not(alpha), cv2.COLOR_GRAY2RGB))
+            return rgb, alpha
+    return _composite_float(rgba, background)
+
+
+def _composite_float(rgba: np.ndarray, background) -> tuple[np.ndarray, np.ndarray]:
     alpha = rgba[..., 3:4].astype(np.float32) / 255.0
     if isinstance(background, np.ndarray) and background.ndim == 3:
         bg = background[..., :3].astype(np.float32)

@@ -149,3 +149,18 @@ def test_parts_at_one_pose_are_drawn_in_the_order_they_were_added():
     assert order == sorted(nodes[0], key=ctx.world.added.get)
     frame = render(scene)
     assert np.array_equal(render(scene).rgb, frame.rgb)
+
+
+@pytest.mark.parametrize("background", [(1.0, 1.0, 1.0), (0.0, 0.0, 0.0)])
+def test_composite_over_white_or_black_equals_the_float_formula_everywhere(background):
+    """Every (colour, coverage) pair, as a 256x256 RGBA image: the fast integer path of
+    raster._composite gives the float formula's bytes, and other backgrounds take the formula."""
+    value, coverage = np.meshgrid(np.arange(256, dtype=np.uint8), np.arange(256, dtype=np.uint8))
+    rgba = np.flip(np.stack([value, 255 - value, value // 2, coverage], -1), axis=0)  # flipped, as read back
+    for bg in (background, (0.5, 0.5, 0.5)):
+        fast, alpha = raster._composite(rgba, bg)
+        slow, slow_alpha = raster._composite_float(rgba, bg)
+        assert fast.dtype == np.uint8 and fast.shape == (256, 256, 3)
+        assert np.array_equal(fast, slow) and np.array_equal(alpha, slow_alpha)
+    white, black = raster._composite(rgba, (1.0, 1.0, 1.0))[0], raster._composite(rgba, (0.0, 0.0, 0.0))[0]
+    assert not np.array_equal(white, black)
