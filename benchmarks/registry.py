@@ -91,8 +91,13 @@ POSE_METRICS = ("add", "add_s", "add_or_add_s", "add_acc_0.1", "add_s_acc_0.1", 
 _MCMS_TINY = {"occlusion": "86f204869ea8a225554a7baf05e1092f53dbb8c5e5f7bb2fb80fd28e021ec393",
               "pbr": "501dd5e73c98559266972f5e8499587f0cf66284abba24cbbd9b16375c34a69a",
               "toy": "fd542f1bd75b54065d55f83ec4ba52bfba5e0ce7de99abb79d27ccf0750e3555"}
-_MCMS_SMALL = {"occlusion": {"small": "20c059e111bfd00475d295bdd4aa228b7fc13dd6f413a4000b1865a2d43c57e4"},
-               "pbr": {"small": "a1ad02de1aa164865e3fcfd7c8f200b94478b2eab751cc66c77c40c4db8b0898"}}
+# The data of the published chapter-4 records (leaderboard/results), made on an Intel Xeon before the
+# lights' order was fixed and before `generators.portable`: today's code cannot make these bytes
+# again. Under the portable settings it makes occlusion 20c059e111bf... and pbr a1ad02de1aa1... (AMD
+# EPYC, 2026-12-18); the pins move to those when the 21 runs are made again on them
+# (scripts/reproduce_chapter4.sh: 80 minutes on the Xeon VM, about 3 hours on the EPYC VM).
+_MCMS_SMALL = {"occlusion": {"small": "ad51b20e32502c2cf0838ed25fc75e1d926869a74e2371d0a1998812cbf6cba9"},
+               "pbr": {"small": "1295df255f8435b876535040deb48554d1136dd43d279853c98bb252637580ec"}}
 for _variant, _config in (("occlusion", {"occlusion": 0.2}), ("pbr", {"variant": "pbr"}),
                           ("toy", {"variant": "toy"})):
     DATASETS.register(f"mcms-{_variant}", BenchmarkDataset(

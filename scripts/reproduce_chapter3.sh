@@ -10,9 +10,9 @@
 # are kept (a record's --steps must match), and so are the published ones in BOARD/results (copied
 # into RUNS first: on a fresh clone the grid goes on from what was committed), interrupted ones
 # continue from their last checkpoint with the same result, missing datasets are generated first.
-# `bash scripts/publish_records.sh RUNS` copies finished records into BOARD/results. 66 runs (22
-# configurations x 3 seeds), seed 0 of every configuration first, so that one seed of every table
-# exists early.
+# `scripts/published_records.py publish RUNS` copies finished records into BOARD/results. 66
+# runs (22 configurations x 3 seeds), seed 0 of every configuration first, so that one seed of
+# every table exists early.
 # Environment: JOBS (runs at once, default 2, each on THREADS torch threads, default 1: two
 # single-threaded runs make better use of 2 cores than one run on both), SEEDS (default 0 1 2) and
 # the step counts below. See benchmarks/PERF.md for what a run costs.

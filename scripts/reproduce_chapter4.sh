@@ -8,9 +8,11 @@
 #
 # RUNS (default runs/chapter4) holds the records and checkpoints, BOARD (default leaderboard) the
 # tables. Resumable: rerun the same command after an interruption; finished runs are kept (a
-# record's --steps must match), interrupted ones continue from their last checkpoint with the same
-# result; a missing dataset is generated first (Occlusion-MCMS small: about 5 minutes on 2 cores,
-# PBR-MCMS small: about 4). 21 runs of 5-10 minutes, two at a time: about 1 h 20-40 min in all.
+# record's --steps must match), and so are published ones made on the data pinned now; interrupted
+# ones continue from their last checkpoint with the same result; a missing dataset is generated
+# first (Occlusion-MCMS small: about 5 minutes on 2 cores, PBR-MCMS small: about 4). 21 runs of
+# 5-10 minutes, two at a time: about 1 h 20-40 min in all on the Intel Xeon VM (17-18 minutes a
+# run, about 3 hours in all, on the 2 GHz AMD EPYC VM of 2026-12-18).
 # Environment: POSE_STEPS (default 1000: the registry's small default, which the published
 # records ran), JOBS (runs at once, default 2: each pose run uses one torch thread, so two share a
 # 2-core machine), PBR (default 1; 0 leaves out the PBR -> Occlusion runs).
@@ -22,6 +24,7 @@ mkdir -p "$runs"
 datasets=mcms-occlusion
 if [[ ${PBR:-1} == 1 ]]; then datasets="mcms-occlusion mcms-pbr"; fi
 ensure_datasets $datasets
+restore_records "mcms-*-small"  # published runs on the pinned data are not run again
 
 run() {  # run NAME mvbench-run-args...: one seed, in the background, at most $jobs at once
     local name=$1

@@ -43,30 +43,8 @@ wait_jobs() {  # wait for every job start_job started; fails if any of them fail
     fi
 }
 
-# Published records (leaderboard/results/<variant>--<dataset>-<preset>--seed-<n>.json) and a run
-# folder's (<runs>/<variant>/<dataset>-<preset>/seed-<n>.json) are the same files under two names.
-# restore_records PATTERN: copy the published records of datasets matching PATTERN (a glob on
-# "<dataset>-<preset>") into $runs where missing, so that --resume skips runs published before (on a
-# fresh clone, a grid longer than one sitting goes on from what was committed).
+# restore_records GLOB: the published records of datasets matching GLOB ("<dataset>-<preset>") that
+# were made on the data pinned now, copied into $runs where missing (scripts/published_records.py).
 restore_records() {
-    local f name variant rest
-    for f in "$board"/results/*--$1--seed-*.json; do
-        [[ -e $f ]] || continue
-        name=$(basename "$f" .json)
-        variant=${name%%--*}
-        rest=${name#*--}
-        mkdir -p "$runs/$variant/${rest%%--*}"
-        [[ -e $runs/$variant/${rest%%--*}/${rest#*--}.json ]] || cp "$f" "$runs/$variant/${rest%%--*}/${rest#*--}.json"
-    done
-}
-
-# publish_records: copy every finished record of $runs into $board/results under its published name.
-publish_records() {
-    local f rel
-    mkdir -p "$board/results"
-    for f in "$runs"/*/*/seed-*.json; do
-        [[ -e $f ]] || continue
-        rel=${f#"$runs"/}
-        cp "$f" "$board/results/${rel%%/*}--$(basename "$(dirname "$f")")--$(basename "$f")"
-    done
+    "$python" scripts/published_records.py restore "$runs" --board "$board" --datasets "$1"
 }

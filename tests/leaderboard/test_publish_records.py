@@ -1,44 +1,60 @@
-"""scripts/publish_records.sh and restore_records (scripts/reproduce_lib.sh): one record, two names."""
+"""scripts/published_records.py: a published record and a run folder's are one file, two names."""
 
+import importlib.util
+import json
 import subprocess
+import sys
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[2]
+SCRIPT = ROOT / "scripts" / "published_records.py"
+_spec = importlib.util.spec_from_file_location("published_records", SCRIPT)
+published_records = importlib.util.module_from_spec(_spec)
+_spec.loader.exec_module(published_records)
+
+PINS = {("shapenet1d", "small"): "a" * 64, ("mcms-pbr", "small"): "b" * 64,
+        ("mcms-occlusion", "small"): "c" * 64}
 
 
-def _bash(script: str, cwd: Path) -> subprocess.CompletedProcess:
-    return subprocess.run(["bash", "-c", script], cwd=cwd, capture_output=True, text=True)
+def _record(path: Path, dataset: str, fingerprint: str, **extra) -> Path:
+    path.parent.mkdir(parents=True, exist_ok=True)
+    path.write_text(json.dumps({"dataset": dataset, "preset": "small", "fingerprint": fingerprint, **extra}))
+    return path
 
 
-def test_records_go_to_the_board_under_their_published_names_and_come_back(tmp_path):
-    record = tmp_path / "runs" / "cnp,aggregator=ca+da" / "shapenet1d-small" / "seed-1.json"
-    record.parent.mkdir(parents=True)
-    record.write_text('{"steps": 900}')
+def test_records_go_to_the_board_under_their_published_names(tmp_path):
+    record = _record(tmp_path / "runs" / "cnp,aggregator=ca+da" / "shapenet1d-small" / "seed-1.json",
+                     "shapenet1d", "a" * 64)
     (tmp_path / "runs" / "maml" / "pascal1d-small").mkdir(parents=True)  # no record: nothing copied
-    done = subprocess.run(["bash", str(ROOT / "scripts/publish_records.sh"), "runs", "board"], cwd=tmp_path,
+    done = subprocess.run([sys.executable, str(SCRIPT), "publish", "runs", "--board", "board"], cwd=tmp_path,
                           capture_output=True, text=True)
     assert done.returncode == 0, done.stderr
     published = tmp_path / "board" / "results" / "cnp,aggregator=ca+da--shapenet1d-small--seed-1.json"
     assert [p.name for p in published.parent.iterdir()] == [published.name]
     assert published.read_text() == record.read_text()
 
-    # A fresh clone: the published record is restored into the run folder for --resume; a record
-    # already there is kept, and other datasets' records are left out.
-    (tmp_path / "board" / "results" / "gaml--mcms-occlusion-small--seed-0.json").write_text("{}")
-    kept = tmp_path / "fresh" / "maml" / "shapenet1d-small" / "seed-0.json"
+
+def test_restore_brings_back_only_missing_records_on_the_pinned_data(tmp_path):
+    results = tmp_path / "board" / "results"
+    _record(results / "maml--shapenet1d-small--seed-0.json", "shapenet1d", "a" * 64)
+    _record(results / "cnp--shapenet1d-small--seed-1.json", "shapenet1d", "0" * 64)  # older data
+    _record(results / "gaml--mcms-pbr-on-mcms-occlusion-small--seed-2.json", "mcms-pbr", "b" * 64,
+            eval_dataset={"dataset": "mcms-occlusion", "fingerprint": "c" * 64})
+    _record(results / "gaml--mcms-pbr-on-mcms-occlusion-small--seed-1.json", "mcms-pbr", "b" * 64,
+            eval_dataset={"dataset": "mcms-occlusion", "fingerprint": "0" * 64})  # tested on older data
+    kept = tmp_path / "runs" / "maml" / "shapenet1d-small" / "seed-0.json"
     kept.parent.mkdir(parents=True)
     kept.write_text("mine")
-    (tmp_path / "board" / "results" / "maml--shapenet1d-small--seed-0.json").write_text("published")
-    lib = ROOT / "scripts" / "reproduce_lib.sh"
-    done = _bash(f'source "{lib}" fresh fresh board; restore_records shapenet1d-small', tmp_path)
-    assert done.returncode == 0, done.stderr
-    restored = sorted(str(p.relative_to(tmp_path / "fresh")) for p in (tmp_path / "fresh").rglob("*.json"))
-    assert restored == ["cnp,aggregator=ca+da/shapenet1d-small/seed-1.json",
-                        "maml/shapenet1d-small/seed-0.json"]
+
+    runs, board = tmp_path / "runs", tmp_path / "board"
+    assert published_records.restore(runs, board, "shapenet1d-small", PINS) == []
     assert kept.read_text() == "mine"
+    restored = published_records.restore(runs, board, "mcms-*", PINS)
+    assert [p.relative_to(runs).as_posix() for p in restored] == [
+        "gaml/mcms-pbr-on-mcms-occlusion-small/seed-2.json"]
 
 
 def test_publishing_needs_a_run_folder(tmp_path):
-    done = subprocess.run(["bash", str(ROOT / "scripts/publish_records.sh"), "missing"], cwd=tmp_path,
+    done = subprocess.run([sys.executable, str(SCRIPT), "publish", "missing"], cwd=tmp_path,
                           capture_output=True, text=True)
-    assert done.returncode == 2 and done.stderr.count("\n") == 1 and "usage" in done.stderr
+    assert done.returncode == 2 and done.stderr.count("\n") == 1 and "not a run folder" in done.stderr
