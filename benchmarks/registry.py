@@ -67,22 +67,22 @@ DATASETS.register("distractor", BenchmarkDataset(
     "distractor", "distractor", inputs=("image",), label="centre", label_kind="vector",
     metrics=("pixel_err",), headline="pixel_err",
     fingerprints={"tiny": "929aa4c7b3b99ec1e9ef7606411ade293eea3d7add9bbf641142b92a3a0971c1",
-                  "small": "8f80db5d4b0da254e867e80dee65dcab154a3f6e51499ccd195371d98b660592"}))
+                  "small": "002f66ba7b5ae5e52045d106414f31bf78f60560c22b81d2f43fc48128fabdcc"}))
 DATASETS.register("shapenet1d", BenchmarkDataset(
     "shapenet1d", "shapenet1d", inputs=("image",), label="azimuth", label_kind="angle", label_period=TAU,
     metrics=("angular_err_deg", "cos_sin_loss"), headline="angular_err_deg",
     fingerprints={"tiny": "8f2fa7d0020acecce620b84a2852b397ccdf5c5ac43fca3e78ce4f1f6a33b2a7",
-                  "small": "e85559a012961c34990d847d19f4395e382dcf08fb56179b6545ce7b41c8b9b9"}))
+                  "small": "d71d28eed431bc53004f309c52f1550adaf4db0175ee7c8ac7ea5e194f24f2b7"}))
 DATASETS.register("shapenet2d", BenchmarkDataset(
     "shapenet2d", "shapenet2d", inputs=("image",), label="quaternion", label_kind="quaternion",
     metrics=("quat_loss",), headline="quat_loss",
     fingerprints={"tiny": "e71de5b102d592c4da954df727fc6cfb8bab688d50000928bb60345b0e5a59c6",
-                  "small": "801eb20a5f9164c047c98600fde08b24b9fb65b1bd578bb27fc375cad1f61a51"}))
+                  "small": "752946dc6c5f5466384f06b296ad23f57ec88fb504966bf264561563d38182b7"}))
 DATASETS.register("pascal1d", BenchmarkDataset(
     "pascal1d", "pascal1d", inputs=("image",), label="azimuth_norm", label_kind="vector",
     metrics=("mse",), headline="mse",
     fingerprints={"tiny": "66b11ebc8e616966fd648ea0083e0c4bf0625a51d60f2dcef3dc2608826c7c61",
-                  "small": "058331ac1fe3f1387b243bc1bb4325023c7e35c997b3fe2bfecdf095b9ff639f"}))
+                  "small": "c6cfc99769d00b5947becfe05a9e603dd0f30dad8d0913b0f7ef25a79f1393fe"}))
 # The 6D-pose benchmarks (chapter 4) on MCMS: a task is one queried object; 2-8 of its 12 images of a
 # training batch are the context (Sec. 4.5.3), evaluation uses 4. The thesis samples 18 objects per
 # iteration; 4 here, for a CPU (see benchmarks/PERF.md).
