@@ -149,16 +149,12 @@ def _record_files(paths: list[str]) -> list[str]:
 
 
 def cmd_report(args: argparse.Namespace) -> int:
-    from benchmarks.registry import DATASETS, METHODS
+    from benchmarks.registry import METHODS, pinned_fingerprints
     from leaderboard.page import write_report
     from leaderboard.records import load_records
     from leaderboard.validate import validate
 
-    pinned = {
-        (name, preset): fp
-        for name in DATASETS.names()
-        for preset, fp in DATASETS.get(name).fingerprints.items()
-    }
+    pinned = pinned_fingerprints()
     accepted, rejected = validate(load_records(_record_files(args.runs)), set(METHODS.names()), pinned)
     for path, reason in rejected:
         print(f"rejected {path}: {reason}", file=sys.stderr)

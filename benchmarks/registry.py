@@ -148,3 +148,9 @@ def methods_for(dataset: str) -> list[str]:
     """The methods registered for ``dataset``; "*" stands for every regression dataset."""
     names = {dataset} | ({"*"} if DATASETS.get(dataset).kind == "regression" else set())
     return [m for m in METHODS.names() if names & set(METHODS.get(m).datasets)]
+
+
+def pinned_fingerprints() -> dict[tuple[str, str], str]:
+    """(dataset, preset) -> the pinned fingerprint, for every registered dataset."""
+    return {(name, preset): fp for name in DATASETS.names()
+            for preset, fp in DATASETS.get(name).fingerprints.items()}

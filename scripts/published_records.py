@@ -56,13 +56,6 @@ def restore(runs: Path, board: Path, datasets: str, pins: dict[tuple[str, str], 
     return out
 
 
-def registry_pins() -> dict[tuple[str, str], str]:
-    from benchmarks.registry import DATASETS
-
-    return {(name, preset): fp for name in DATASETS.names()
-            for preset, fp in DATASETS.get(name).fingerprints.items()}
-
-
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("action", choices=("publish", "restore"))
@@ -76,7 +69,9 @@ def main(argv: list[str] | None = None) -> int:
             return 2
         copied = publish(args.runs, args.board)
     else:
-        copied = restore(args.runs, args.board, args.datasets, registry_pins())
+        from benchmarks.registry import pinned_fingerprints
+
+        copied = restore(args.runs, args.board, args.datasets, pinned_fingerprints())
     print(f"{args.action}: {len(copied)} records")
     return 0
 
