@@ -100,8 +100,8 @@ def ensure_dataset(bench: BenchmarkDataset, preset: str, log=print) -> Dataset:
     location, recipe, config = dataset_location(bench, preset)
     if not Path(location, CARD_FILE).exists():
         log(f"dataset {bench.name} ({preset}) not found; generating it into {location}")
-        if portable.warning():
-            log(f"warning: {portable.warning()}")
+        if warning := portable.warning():
+            log(f"warning: {warning}")
         make_dataset(recipe, config, location, seed=bench.seed, preset=preset)
     dataset = open_dataset(location)
     pinned = bench.fingerprints.get(preset)

@@ -41,8 +41,8 @@ def cmd_make(args: argparse.Namespace) -> int:
     config = recipe.Config.preset(args.preset, **overrides_from_args(args, recipe.Config))
     out = args.out or default_dataset_dir(recipe.dirname(config, args.preset))
     progress = ShardProgress(f"mvgen {recipe.name}", quiet=args.quiet)
-    if portable.warning():
-        print(f"mvgen: warning: {portable.warning()}", file=sys.stderr)
+    if warning := portable.warning():
+        print(f"mvgen: warning: {warning}", file=sys.stderr)
     result = make_dataset(recipe, config, out, seed=args.seed, preset=args.preset,
                           executor=args.executor, workers=args.workers, address=args.address,
                           overwrite=args.overwrite, progress=progress)

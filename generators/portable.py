@@ -18,6 +18,7 @@ so it needs no setting.
 
 from __future__ import annotations
 
+import functools
 import os
 import platform
 import sys
@@ -27,15 +28,16 @@ OPENBLAS_KERNELS = "Haswell"
 NUMPY_DISABLED = "AVX512F AVX512CD AVX512_KNL AVX512_KNM AVX512_SKX AVX512_CLX AVX512_CNL AVX512_ICL"
 
 
-def _cpu_flags() -> set[str]:
+@functools.cache
+def _cpu_flags() -> frozenset[str]:
     try:
         with open("/proc/cpuinfo") as f:
             for line in f:
                 if line.startswith("flags"):
-                    return set(line.split(":", 1)[1].split())
+                    return frozenset(line.split(":", 1)[1].split())
     except OSError:
         pass
-    return set()
+    return frozenset()
 
 
 def supported() -> bool:
