@@ -14,13 +14,14 @@
 # runs (22 configurations x 3 seeds), seed 0 of every configuration first, so that one seed of
 # every table exists early.
 # Environment: JOBS (runs at once, default 2, each on THREADS torch threads, default 1: two
-# single-threaded runs make better use of 2 cores than one run on both), SEEDS (default 0 1 2) and
-# the step counts below. See benchmarks/PERF.md for what a run costs.
+# single-threaded runs make better use of 2 cores than one run on both), SEEDS (default 0 1 2),
+# DATASETS (the tables to run and their order, default "distractor shapenet1d shapenet2d pascal1d")
+# and the step counts below. See benchmarks/PERF.md for what a run costs.
 set -euo pipefail
 source "$(dirname "$0")/reproduce_lib.sh" runs/chapter3 "$@"
 threads=${THREADS:-1}
 seeds=${SEEDS:-0 1 2}
-mkdir -p "$runs"
+datasets=${DATASETS:-distractor shapenet1d shapenet2d pascal1d}
 
 # Training steps per (method, dataset), overridable from the environment (e.g. CNP_SHAPENET2D=2000).
 # Sized from `mvbench perf --case grid` scaled to a quiet 2-core VM (benchmarks/PERF.md): about 15
@@ -35,8 +36,16 @@ MAML_SHAPENET2D=${MAML_SHAPENET2D:-2700}
 CNP_PASCAL1D=${CNP_PASCAL1D:-650}
 MAML_PASCAL1D=${MAML_PASCAL1D:-650}
 
-ensure_datasets distractor shapenet1d shapenet2d pascal1d
-for dataset in distractor shapenet1d shapenet2d pascal1d; do restore_records "$dataset-small"; done
+for dataset in $datasets; do
+    case $dataset in
+        distractor | shapenet1d | shapenet2d | pascal1d) ;;
+        *) echo "DATASETS: unknown dataset '$dataset' (distractor, shapenet1d, shapenet2d, pascal1d)" >&2; exit 2 ;;
+    esac
+done
+mkdir -p "$runs"
+# shellcheck disable=SC2086
+ensure_datasets $datasets
+for dataset in $datasets; do restore_records "$dataset-small"; done
 
 run() {  # run DATASET STEPS mvbench-run-args...: one seed ($seed), in the background, $jobs at once
     local dataset=$1 steps=$2
@@ -48,33 +57,42 @@ run() {  # run DATASET STEPS mvbench-run-args...: one seed ($seed), in the backg
         --steps "$steps" --out "$runs" --threads "$threads" --resume --quiet "$@" ${extra[@]+"${extra[@]}"}
 }
 
-for seed in $seeds; do
-    # Distractor with DA (Table 3.1, Fig. 3.2a, Table 3.11): max + FCL < max < mean in the thesis
+distractor() {  # Table 3.1, Fig. 3.2a, Table 3.11: max + FCL < max < mean with DA in the thesis
     for aggregator in mean max; do
         run distractor $CNP_DISTRACTOR --method cnp --hparam aggregator=$aggregator --da
     done
     run distractor $CNP_DISTRACTOR --method cnp --hparam aggregator=max --hparam fcl_weight=1 --da
     run distractor $MAML_DISTRACTOR --method maml --da
+}
 
-    # ShapeNet1D without and with DA (Table 3.3): CNP (CA) and CNP (max) below MAML; DA helps all
+shapenet1d() {  # Table 3.3, without and with DA: CNP (CA) and CNP (max) below MAML; DA helps all
+    local da aggregator
     for da in "" --da; do
         for aggregator in mean max ca ba; do
             run shapenet1d $CNP_SHAPENET1D --method cnp --hparam aggregator=$aggregator $da
         done
         run shapenet1d $MAML_SHAPENET1D --method maml $da
     done
+}
 
-    # ShapeNet2D without augmentation and with DR (Table 3.4, Fig. 3.2b): DR far below none
+shapenet2d() {  # Table 3.4, Fig. 3.2b, without augmentation and with DR: DR far below none
+    local dr
     for dr in "" --dr; do
         run shapenet2d $CNP_SHAPENET2D --method cnp --hparam aggregator=max $dr
         run shapenet2d $MAML_SHAPENET2D --method maml $dr
     done
+}
 
-    # Pascal1D without and with MR (Table 3.2; the thesis' CNP there is the original, mean aggregation)
+pascal1d() {  # Table 3.2, without and with MR (the thesis' CNP there is the original: mean)
+    local mr
     for mr in "" --mr; do
         run pascal1d $CNP_PASCAL1D --method cnp --hparam aggregator=mean $mr
         run pascal1d $MAML_PASCAL1D --method maml $mr
     done
+}
+
+for seed in $seeds; do
+    for dataset in $datasets; do "$dataset"; done
 done
 wait_jobs
 "$mvbench" report "$runs" --out "$board"
