@@ -221,13 +221,15 @@ def _run(cfg: RunConfig, bench: BenchmarkDataset, entry, steps: int, eval_every:
     higher = info[bench.headline]["higher_is_better"]
     tie_higher = info[bench.tiebreak]["higher_is_better"] if bench.tiebreak else True
 
-    state: dict[str, Any] = {"step": 0, "best_score": None, "best_step": None, "train_seconds": 0.0}
+    # validation: [step, headline on val_ic] at every validation, the record's "validation" curve
+    state: dict[str, Any] = {"step": 0, "best_score": None, "best_step": None, "train_seconds": 0.0,
+                             "validation": []}
     last, best = ckpt_dir / "last.pt", ckpt_dir / "best.pt"
     if resume and last.exists():
         saved = torch.load(last, weights_only=True)
         method.load_state_dict(saved["method"])
         torch.set_rng_state(saved["torch_rng"])
-        state = saved["state"]
+        state = {"validation": [], **saved["state"]}  # checkpoints of older versions have no curve
         log(f"resuming {cfg.method} on {cfg.dataset} seed {cfg.seed} at step {state['step']}")
     ckpt_dir.mkdir(parents=True, exist_ok=True)
 
@@ -248,6 +250,7 @@ def _run(cfg: RunConfig, bench: BenchmarkDataset, entry, steps: int, eval_every:
                 if state["step"] % eval_every == 0 or state["step"] == steps:
                     scores = task.evaluate(method, "val_ic", device)
                     value = (scores[bench.headline], scores.get(bench.tiebreak) if bench.tiebreak else None)
+                    state["validation"].append([state["step"], float(value[0])])
                     if _better_checkpoint(value, (state["best_score"], state.get("best_tiebreak")),
                                           (higher, tie_higher)):
                         state["best_score"], state["best_tiebreak"] = value
@@ -271,6 +274,10 @@ def _run(cfg: RunConfig, bench: BenchmarkDataset, entry, steps: int, eval_every:
     eval_start = time.perf_counter()
     metrics = {s: task.evaluate(method, s, device) for s in task.eval_splits}
     extras = task.extras(method, device)
+    if state["validation"]:
+        steps_at, scores_at = zip(*state["validation"], strict=True)
+        extras.setdefault("curves", {})["validation"] = {
+            "metric": bench.headline, "x": list(steps_at), "splits": {"val_ic": list(scores_at)}}
     metric_info = task.metric_info() | task.extra_metric_info(extras)
     if eval_data is not None:
         extras["eval_dataset"] = {"dataset": cfg.eval_dataset, "fingerprint": eval_data.card.fingerprint}

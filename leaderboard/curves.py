@@ -1,6 +1,7 @@
-"""Curves of the report: a metric against a quantity (the context size), averaged over seeds.
+"""Curves of the report: a metric against a quantity (the context size, the training step), averaged
+over seeds.
 
-One `CurveSet` per (dataset, preset, curve name): a line per (table row, test split), its value
+One `CurveSet` per (dataset, preset, curve name): a line per (table row, split), its value
 at each x the mean over the seeds that have it. Rendered as a Markdown table (x down, lines
 across, the thesis' Fig. 3.2 as numbers) and as an SVG line plot (IC solid, CC dashed, one colour
 per row), written by hand: the leaderboard uses the standard library only.
@@ -17,7 +18,9 @@ from dataclasses import dataclass
 from leaderboard.records import ResultRecord
 from leaderboard.tables import EVAL_SPLITS, MISSING, fixed, markdown_escape, row_name
 
-QUANTITIES = {"context_size": "context size K"}  # curve name -> axis label
+# curve name -> axis label: the context size (Fig. 3.2) and the validation score during training
+QUANTITIES = {"context_size": "context size K", "validation": "training step"}
+SPLIT_NAMES = {**EVAL_SPLITS, "val_ic": "val IC"}  # a line's split in its name
 PALETTE = ("#1f77b4", "#d62728", "#2ca02c", "#9467bd", "#ff7f0e", "#17becf", "#8c564b", "#e377c2",
            "#7f7f7f", "#bcbd22")
 
@@ -31,7 +34,7 @@ class Line:
 
     @property
     def name(self) -> str:
-        return f"{self.row} · {EVAL_SPLITS.get(self.split, self.split)}"
+        return f"{self.row} · {SPLIT_NAMES.get(self.split, self.split)}"
 
 
 @dataclass(frozen=True)

@@ -8,7 +8,8 @@ field, or a value of the wrong type, is a :class:`RecordError` with a one-line r
 Five fields are optional, added after the first records were written (records without them read
 as before, and a record leaves a field out of its JSON when it has no value): ``label``, the table
 row's name (the method and its variant, e.g. ``cnp (max, FCL) + DA``); ``curves``, metrics against
-a quantity (``context_size``: the headline metric for each context size K, per test split); and
+a quantity (``context_size``: the headline metric for each context size K, per test split;
+``validation``: the headline on val_ic at each validation during training, against the step); and
 ``clustering``, the clustering scores of the method's task representations (thesis Table 3.11);
 ``per_category``, the metrics per category of each test split (the 6D-pose tables 4.3 and 4.4);
 ``eval_dataset``, the benchmark dataset (and its fingerprint) the test splits came from when it is

@@ -70,6 +70,13 @@ def test_sigterm_checkpoints_and_resume_matches_an_uninterrupted_run(tmp_path, m
     a, b = json.loads(whole.read_text()), json.loads(resumed.read_text())
     assert a["metrics"] == b["metrics"] and a["config"]["best_step"] == b["config"]["best_step"]
     assert a["metrics"]["test_ic"]["pixel_err"] > 0
+    # the validation curve: every validation's val_ic headline, the ones before the stop included
+    assert a["curves"]["validation"] == b["curves"]["validation"]
+    curve = a["curves"]["validation"]
+    assert curve["metric"] == "pixel_err" and curve["x"] == [2, 4, 6] and len(curve["splits"]["val_ic"]) == 3
+    best = curve["x"][int(np.argmin(curve["splits"]["val_ic"]))]
+    assert a["config"]["best_step"] == best and a["metrics"]["val_ic"]["pixel_err"] == pytest.approx(
+        min(curve["splits"]["val_ic"]))
 
 
 def test_a_crash_loses_only_the_steps_since_the_last_validation(tmp_path, monkeypatch):
@@ -97,6 +104,7 @@ def test_a_crash_loses_only_the_steps_since_the_last_validation(tmp_path, monkey
     resumed = run(cut, resume=True, log=lambda m: None)
     a, b = json.loads(whole.read_text()), json.loads(resumed.read_text())
     assert a["metrics"] == b["metrics"] and a["config"]["best_step"] == b["config"]["best_step"]
+    assert a["curves"]["validation"] == b["curves"]["validation"]
 
 
 def _pairs() -> list[tuple[str, str]]:

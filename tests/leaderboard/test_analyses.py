@@ -110,3 +110,19 @@ def test_report_writes_a_plot_per_curve_set_and_links_it(tmp_path):
     assert "### Task representations by category" in readme
     page = (tmp_path / "index.html").read_text()
     assert '<img src="distractor-tiny-context-size.svg"' in page and "task representations" in page
+
+
+def test_the_validation_curve_is_plotted_against_the_training_step(tmp_path):
+    def run(seed, values, x):
+        return make_record("cnp", seed=seed, label="cnp (max)", curves={
+            "validation": {"metric": "add_01", "x": list(x), "splits": {"val_ic": list(values)}}})
+
+    records = [run(0, (30.0, 20.0), (50, 100)), run(1, (34.0, 26.0, 22.0), (50, 100, 150))]
+    [cs] = build_curves(records)
+    assert cs.title == "ADD-0.1d (%) against training step" and cs.x == (50, 100, 150)
+    [line] = cs.lines
+    assert line.name == "cnp (max) · val IC" and line.values == (32.0, 23.0, 22.0) and line.n == 2
+    written = write_report(records, tmp_path)
+    assert str(tmp_path / "distractor-tiny-validation.svg") in written
+    assert "![ADD-0.1d (%) against training step](distractor-tiny-validation.svg)" in (
+        tmp_path / "README.md").read_text()
