@@ -54,10 +54,10 @@ class CNPNetwork(nn.Module):
     """Images (B, N, C, H, W) and encoded labels -> raw outputs per target (B, T, out_dim)."""
 
     def __init__(self, channels: int, label_in: int, label_out: int, aggregator: str, dim: int = 256,
-                 width: int = 32, label_embedding: int = 32, heads: int = 4) -> None:
+                 width: int = 32, label_embedding: int = 32, heads: int = 4, pool: int = 2) -> None:
         super().__init__()
         # channels-last convolutions are about 1.6x faster on a CPU (oneDNN's native layout)
-        self.images = ConvEncoder(channels, dim, width=width).to(memory_format=torch.channels_last)
+        self.images = ConvEncoder(channels, dim, width=width, pool=pool).to(memory_format=torch.channels_last)
         self.embed = nn.Sequential(nn.Linear(label_in, label_embedding), nn.ReLU())
         self.encoder = mlp([dim + label_embedding, dim, dim, dim])
         self.aggregator = make_aggregator(aggregator, dim, key_dim=dim, heads=heads)
@@ -120,6 +120,7 @@ class CNP(Method):
         "lr": 1e-4,  # Adam
         "dim": 256,  # image feature, representation and hidden width
         "width": 32,  # channels of the first conv block
+        "pool": 2,  # the encoder's last map is average-pooled to pool x pool (baselines.encoders)
         "label_embedding": 32,
         "heads": 4,  # cross-attention heads (ca only)
         "fcl_weight": 0.0,  # > 0 turns FCL on
@@ -156,7 +157,8 @@ class CNP(Method):
         with torch.random.fork_rng(devices=[]):
             torch.manual_seed(seed)
             self.net = CNPNetwork(spec.input_shape[0], self.head.in_dim, self.head.out_dim, hp["aggregator"],
-                                  hp["dim"], hp["width"], hp["label_embedding"], hp["heads"]).to(self.device)
+                                  hp["dim"], hp["width"], hp["label_embedding"], hp["heads"],
+                                  hp["pool"]).to(self.device)
         self.mr = GaussianWeights(self.net.images).to(self.device) if hp["mr_beta"] > 0 else None
         mr_params = list(self.mr.parameters()) if self.mr is not None else []
         self.opt = torch.optim.Adam([*self.net.parameters(), *mr_params], lr=hp["lr"])

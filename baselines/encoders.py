@@ -2,6 +2,9 @@
 
 `ConvEncoder` is the small CNN of the thesis' chapter 3 in spirit (a stack of conv, batch-norm
 free, ReLU, stride-2 blocks, then a linear layer): small enough to train on a CPU at 64-128 px.
+Its last feature map is average-pooled to a ``pool`` x ``pool`` grid before the linear layer: 2 (the
+default) keeps little of where things are, which suits the pose sets; a finer grid keeps the
+positions a Distractor target needs (8: the whole 8 x 8 map of a 128 px image).
 Keep it functional-friendly (no batch-norm running statistics), so MAML can call it through
 ``torch.func.functional_call``.
 """
@@ -15,7 +18,8 @@ from torch import nn
 class ConvEncoder(nn.Module):
     """(N, C, H, W) images in [0, 1] -> (N, dim) features."""
 
-    def __init__(self, in_channels: int, dim: int = 128, width: int = 32, blocks: int = 4) -> None:
+    def __init__(self, in_channels: int, dim: int = 128, width: int = 32, blocks: int = 4,
+                 pool: int = 2) -> None:
         super().__init__()
         layers: list[nn.Module] = []
         channels = in_channels
@@ -24,8 +28,10 @@ class ConvEncoder(nn.Module):
             layers += [nn.Conv2d(channels, out, 3, stride=2, padding=1), nn.ReLU(inplace=True)]
             channels = out
         self.features = nn.Sequential(*layers)
-        self.pool = nn.AdaptiveAvgPool2d(2)
-        self.head = nn.Linear(channels * 4, dim)
+        if pool < 1:
+            raise ValueError(f"pool must be >= 1, got {pool}")
+        self.pool = nn.AdaptiveAvgPool2d(pool)
+        self.head = nn.Linear(channels * pool * pool, dim)
         self.dim = dim
 
     def forward(self, images: torch.Tensor) -> torch.Tensor:

@@ -45,9 +45,10 @@ Loss = Callable[[torch.Tensor, torch.Tensor], torch.Tensor]  # (raw outputs, lab
 class Regressor(nn.Module):
     """(N, C, H, W) images -> (N, out_dim) raw outputs: `ConvEncoder` features, then a 2-layer MLP."""
 
-    def __init__(self, in_channels: int, out_dim: int, feature_dim: int, hidden: int, width: int) -> None:
+    def __init__(self, in_channels: int, out_dim: int, feature_dim: int, hidden: int, width: int,
+                 pool: int = 2) -> None:
         super().__init__()
-        self.encoder = ConvEncoder(in_channels, feature_dim, width)
+        self.encoder = ConvEncoder(in_channels, feature_dim, width, pool=pool)
         self.head = nn.Sequential(nn.ReLU(), nn.Linear(feature_dim, hidden), nn.ReLU(),
                                   nn.Linear(hidden, out_dim))
 
@@ -105,6 +106,7 @@ class MAML(Method):
         "feature_dim": 128,  # ConvEncoder output
         "hidden": 128,  # MLP head width
         "width": 32,  # ConvEncoder base channels
+        "pool": 2,  # ConvEncoder's pooled grid side
     }
     vectorize: bool = True  # vmap over tasks; False runs the per-task loop (tests, perf)
 
@@ -129,7 +131,7 @@ class MAML(Method):
         pixels = bool(h["pixel_labels"]) and spec.label_kind == "vector"
         self.labels = LabelHead(spec, scale=float(max(spec.input_shape[1:])) if pixels else 1.0)
         self.net = Regressor(spec.input_shape[0], self.labels.out_dim, h["feature_dim"], h["hidden"],
-                             h["width"]).to(self.device)
+                             h["width"], h["pool"]).to(self.device)
         # MR: the encoder's weights become a Gaussian posterior (its rho are the std parameters)
         self.mr = GaussianWeights(self.net.encoder).to(self.device) if h["mr_beta"] > 0 else None
         self.opt = torch.optim.Adam([*self.net.parameters(), *self.rho.parameters()], lr=h["lr"])
