@@ -4,7 +4,8 @@
 free, ReLU, stride-2 blocks, then a linear layer): small enough to train on a CPU at 64-128 px.
 Its last feature map is average-pooled to a ``pool`` x ``pool`` grid before the linear layer: 2 (the
 default) keeps little of where things are, which suits the pose sets; a finer grid keeps the
-positions a Distractor target needs (8: the whole 8 x 8 map of a 128 px image).
+positions a Distractor target needs (8: the whole 8 x 8 map of a 128 px image; a grid finer than
+the map repeats its cells).
 Keep it functional-friendly (no batch-norm running statistics), so MAML can call it through
 ``torch.func.functional_call``.
 """

@@ -110,9 +110,12 @@ for _variant, _config in (("occlusion", {"occlusion": 0.2}), ("pbr", {"variant":
 METHODS.register("context-mean", MethodEntry(
     "context-mean", "baselines.context_mean:ContextMean", datasets=("*",), steps=1))
 IMAGE_REGRESSION = ("distractor", "shapenet1d", "shapenet2d", "pascal1d")
+# Distractor's target is a position: its encoders keep the whole 8 x 8 map of a 128 px image (pool=8)
+# where the pose sets average it to 2 x 2, which cannot see an object move within a quarter of the
+# image (tests/baselines/test_encoders.py). Records before 2026-12-18 (session 6) used 2 there.
 METHODS.register("cnp", MethodEntry(
     "cnp", "baselines.cnp:CNP", datasets=IMAGE_REGRESSION,
-    defaults={"distractor": {"label_scale": "image"},  # pixels -> [0, 1]
+    defaults={"distractor": {"label_scale": "image", "pool": 8},  # pixels -> [0, 1]
               "pascal1d": {"label_scale": 10.0},  # azimuth_norm in [0, 10)
               "shapenet1d": {"temperature": 0.07},  # the thesis' best FCL temperatures
               "shapenet2d": {"temperature": 0.007}},
@@ -122,8 +125,9 @@ METHODS.register("cnp", MethodEntry(
 # 10-task step on 2 CPU cores (see benchmarks/PERF.md); `--hparam adapt=all` is the thesis' MAML.
 METHODS.register("maml", MethodEntry(
     "maml", "baselines.maml:MAML", datasets=IMAGE_REGRESSION,
-    defaults={"distractor": {"adapt": "head", "pixel_labels": True}, "shapenet1d": {"adapt": "head"},
-              "shapenet2d": {"adapt": "head"}, "pascal1d": {"adapt": "head"}},
+    defaults={"distractor": {"adapt": "head", "pixel_labels": True, "pool": 8},
+              "shapenet1d": {"adapt": "head"}, "shapenet2d": {"adapt": "head"},
+              "pascal1d": {"adapt": "head"}},
     smoke={"inner_steps": 1, "width": 8, "feature_dim": 16, "hidden": 16},
     steps=500))
 

@@ -15,6 +15,7 @@ category (`benchmarks.analyses`).
 from __future__ import annotations
 
 import datetime
+import json
 import os
 import signal
 import time
@@ -162,6 +163,23 @@ def run(cfg: RunConfig, resume: bool = False, log=print, progress=None) -> Path:
         return _run(cfg, bench, entry, steps, eval_every, device, resume, log, progress)
 
 
+def _plain(value: Any) -> Any:
+    """``value`` as JSON gives it back (tuples become lists), for comparing with a record."""
+    return json.loads(json.dumps(value))
+
+
+def _check_hparams(path: Path, recorded: dict[str, Any], hparams: dict[str, Any],
+                   method_defaults: dict[str, Any]) -> None:
+    """Refuse to skip over (or resume from) a run made with other hyperparameters. A name the run
+    lacks was added to the method after it: it ran with the method's default."""
+    expected = _plain({**method_defaults, **hparams})
+    recorded = _plain({**method_defaults, **recorded})
+    changed = [f"{k} {recorded[k]!r} -> {v!r}" for k, v in sorted(expected.items()) if recorded[k] != v]
+    if changed:
+        raise UsageError(f"{path} was made with other hyperparameters ({', '.join(changed)}); "
+                         "delete it to run again")
+
+
 @contextmanager
 def _torch_threads(threads: int | None) -> Iterator[None]:
     previous = torch.get_num_threads()
@@ -190,6 +208,8 @@ def _run(cfg: RunConfig, bench: BenchmarkDataset, entry, steps: int, eval_every:
     if eval_bench is not None and (bench.kind != "pose" or eval_bench.kind != "pose"):
         raise UsageError("--eval-dataset takes a 6D-pose dataset, for a run on one (e.g. mcms-pbr -> "
                          "mcms-occlusion)")
+    defaults = {**method_class.defaults, **entry.defaults.get(cfg.dataset, {})}
+    hparams = {**entry.defaults.get(cfg.dataset, {}), **cfg.hparams, **aug.hparams}
     if cfg.record_path().exists():  # and resume: a finished run is done
         try:
             done = load_record(cfg.record_path())
@@ -198,10 +218,9 @@ def _run(cfg: RunConfig, bench: BenchmarkDataset, entry, steps: int, eval_every:
         if done.steps != steps:
             raise UsageError(f"{cfg.record_path()} is a run of {done.steps} steps, not {steps}; "
                              "delete it to run again")
+        _check_hparams(cfg.record_path(), done.config, hparams, method_class.defaults)
         log(f"{cfg.record_path()} exists; nothing to resume")
         return cfg.record_path()
-    defaults = {**method_class.defaults, **entry.defaults.get(cfg.dataset, {})}
-    hparams = {**entry.defaults.get(cfg.dataset, {}), **cfg.hparams, **aug.hparams}
 
     dataset = ensure_dataset(bench, cfg.preset, log)
     eval_data = ensure_dataset(eval_bench, cfg.preset, log) if eval_bench is not None else None
@@ -223,13 +242,15 @@ def _run(cfg: RunConfig, bench: BenchmarkDataset, entry, steps: int, eval_every:
 
     # validation: [step, headline on val_ic] at every validation, the record's "validation" curve
     state: dict[str, Any] = {"step": 0, "best_score": None, "best_step": None, "train_seconds": 0.0,
-                             "validation": []}
+                             "validation": [], "hparams": _plain({**method_class.defaults, **hparams})}
     last, best = ckpt_dir / "last.pt", ckpt_dir / "best.pt"
     if resume and last.exists():
         saved = torch.load(last, weights_only=True)
         method.load_state_dict(saved["method"])
         torch.set_rng_state(saved["torch_rng"])
         state = {"validation": [], **saved["state"]}  # checkpoints of older versions have no curve
+        if "hparams" in state:  # checkpoints before 2026-12-18 do not say
+            _check_hparams(last, state["hparams"], hparams, method_class.defaults)
         log(f"resuming {cfg.method} on {cfg.dataset} seed {cfg.seed} at step {state['step']}")
     ckpt_dir.mkdir(parents=True, exist_ok=True)
 

@@ -1,6 +1,7 @@
 """The runner end to end on the toy benchmark: generation on demand, records, resume."""
 
 import json
+import shutil
 
 import numpy as np
 import pytest
@@ -105,6 +106,37 @@ def test_a_crash_loses_only_the_steps_since_the_last_validation(tmp_path, monkey
     a, b = json.loads(whole.read_text()), json.loads(resumed.read_text())
     assert a["metrics"] == b["metrics"] and a["config"]["best_step"] == b["config"]["best_step"]
     assert a["curves"]["validation"] == b["curves"]["validation"]
+
+
+def test_resume_refuses_a_record_or_checkpoint_made_with_other_hyperparameters(tmp_path, monkeypatch):
+    monkeypatch.setenv("MVSUITE_HOME", str(tmp_path / "home"))
+    cfg = RunConfig("linear-test", "toy", steps=4, eval_every=2, out=str(tmp_path / "runs"))
+    run(cfg, log=lambda m: None)
+    assert run(cfg, resume=True, log=lambda m: None) == cfg.record_path()  # the same run: skipped
+    other = RunConfig("linear-test", "toy", steps=4, eval_every=2, out=str(tmp_path / "runs"),
+                      hparams={"lr": 0.5})
+    other.record_path().parent.mkdir(parents=True)  # where an old record of another version would sit
+    shutil.copy(cfg.record_path(), other.record_path())
+    with pytest.raises(UsageError, match=r"other hyperparameters \(lr 0.01 -> 0.5\); delete it"):
+        run(other, resume=True, log=lambda m: None)
+    # a record without a name (written before the method had it) ran with the method's default
+    for path in cfg.record_path(), other.record_path():
+        record = json.loads(path.read_text())
+        del record["config"]["lr"]
+        path.write_text(json.dumps(record))
+    assert run(cfg, resume=True, log=lambda m: None) == cfg.record_path()
+    with pytest.raises(UsageError, match="other hyperparameters"):
+        run(other, resume=True, log=lambda m: None)
+
+    cut = RunConfig("linear-test", "toy", steps=6, eval_every=2, out=str(tmp_path / "b"),
+                    hparams={"sigterm_at": 3})
+    with pytest.raises(Interrupted):
+        run(cut, log=lambda m: None)
+    changed = RunConfig("linear-test", "toy", steps=6, eval_every=2, out=str(tmp_path / "b"),
+                        hparams={"sigterm_at": 3, "lr": 0.5})
+    shutil.copytree(cut.checkpoint_dir(), changed.checkpoint_dir())
+    with pytest.raises(UsageError, match="last.pt was made with other hyperparameters"):
+        run(changed, resume=True, log=lambda m: None)
 
 
 def _pairs() -> list[tuple[str, str]]:
