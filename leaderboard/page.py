@@ -43,8 +43,12 @@ FINGERPRINT_PREFIX = 12
 LEGEND = ("Mean ± sample standard deviation (n − 1) over seeds; n is the number of seeds; the best mean "
           "of each column is in bold (↑ higher is better, ↓ lower is better). IC: `test_ic`, unseen "
           "objects of the training categories; CC: `test_cc`, unseen categories.")
-CURVE_NOTE = ("Mean over seeds of each run's headline metric with K context samples (nested contexts, the "
-              "same targets for every K); n is the number of seeds.")
+CURVE_NOTES = {  # the note under a curve table, by curve name
+    "context_size": "Mean over seeds of each run's headline metric with K context samples (nested contexts, "
+                    "the same targets for every K); n is the number of seeds.",
+    "validation": "Mean over seeds of each run's headline metric on `val_ic` at each validation during "
+                  "training (the best one chose the checkpoint that was tested); n is the number of seeds.",
+}
 CATEGORY_NOTE = ("The headline metric over the test images of each category (IC: held-out objects of a "
                  "training category, CC: an unseen category), mean ± std over seeds.")
 CLUSTER_NOTE = ("k-means (k = number of categories) on the task representations of every test task; ARI and "
@@ -78,7 +82,7 @@ def _markdown_extras(curves: list[CurveSet], clusters: list[Table]) -> list[str]
     for cs in curves:
         title = markdown_escape(cs.title)
         lines += ["", f"### {title}", "", f"![{title}]({svg_name(cs)})", "", markdown_curve_table(cs), "",
-                  CURVE_NOTE]
+                  CURVE_NOTES.get(cs.curve, "")]
     for table in clusters:
         title, note = _extra_title(table)
         lines += ["", f"### {markdown_escape(title)}", "", markdown_table(table), "", note]
@@ -172,7 +176,7 @@ def _html_extras(curves: list[CurveSet], clusters: list[Table]) -> list[str]:
     out = []
     for cs in curves:
         out += [f"<h3>{_e(cs.title)}</h3>", f"<img src=\"{_e(svg_name(cs))}\" alt=\"{_e(cs.title)}\">",
-                *html_curve_table(cs), f"<p>{_e(CURVE_NOTE)}</p>"]
+                *html_curve_table(cs), f"<p>{_e(CURVE_NOTES.get(cs.curve, ''))}</p>"]
     for table in clusters:
         title, note = _extra_title(table)
         out += [f"<h3>{_e(title)}</h3>", *_html_table(table), f"<p>{_e(note)}</p>"]

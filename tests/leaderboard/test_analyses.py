@@ -124,5 +124,6 @@ def test_the_validation_curve_is_plotted_against_the_training_step(tmp_path):
     assert line.name == "cnp (max) · val IC" and line.values == (32.0, 23.0, 22.0) and line.n == 2
     written = write_report(records, tmp_path)
     assert str(tmp_path / "distractor-tiny-validation.svg") in written
-    assert "![ADD-0.1d (%) against training step](distractor-tiny-validation.svg)" in (
-        tmp_path / "README.md").read_text()
+    readme = (tmp_path / "README.md").read_text()
+    assert "![ADD-0.1d (%) against training step](distractor-tiny-validation.svg)" in readme
+    assert "at each validation during training" in readme and "context samples" not in readme
