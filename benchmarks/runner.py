@@ -168,11 +168,11 @@ def _plain(value: Any) -> Any:
     return json.loads(json.dumps(value))
 
 
-def _check_hparams(path: Path, recorded: dict[str, Any], hparams: dict[str, Any],
+def _check_hparams(path: Path, recorded: dict[str, Any], expected: dict[str, Any],
                    method_defaults: dict[str, Any]) -> None:
-    """Refuse to skip over (or resume from) a run made with other hyperparameters. A name the run
-    lacks was added to the method after it: it ran with the method's default."""
-    expected = _plain({**method_defaults, **hparams})
+    """Refuse to skip over (or resume from) a run made with other hyperparameters than ``expected``
+    (every hyperparameter, `_plain`). A name the run lacks was added to the method after it: it ran
+    with the method's default."""
     recorded = _plain({**method_defaults, **recorded})
     changed = [f"{k} {recorded[k]!r} -> {v!r}" for k, v in sorted(expected.items()) if recorded[k] != v]
     if changed:
@@ -210,6 +210,7 @@ def _run(cfg: RunConfig, bench: BenchmarkDataset, entry, steps: int, eval_every:
                          "mcms-occlusion)")
     defaults = {**method_class.defaults, **entry.defaults.get(cfg.dataset, {})}
     hparams = {**entry.defaults.get(cfg.dataset, {}), **cfg.hparams, **aug.hparams}
+    every_hparam = _plain({**method_class.defaults, **hparams})  # what the record and checkpoint hold
     if cfg.record_path().exists():  # and resume: a finished run is done
         try:
             done = load_record(cfg.record_path())
@@ -218,7 +219,7 @@ def _run(cfg: RunConfig, bench: BenchmarkDataset, entry, steps: int, eval_every:
         if done.steps != steps:
             raise UsageError(f"{cfg.record_path()} is a run of {done.steps} steps, not {steps}; "
                              "delete it to run again")
-        _check_hparams(cfg.record_path(), done.config, hparams, method_class.defaults)
+        _check_hparams(cfg.record_path(), done.config, every_hparam, method_class.defaults)
         log(f"{cfg.record_path()} exists; nothing to resume")
         return cfg.record_path()
 
@@ -242,7 +243,7 @@ def _run(cfg: RunConfig, bench: BenchmarkDataset, entry, steps: int, eval_every:
 
     # validation: [step, headline on val_ic] at every validation, the record's "validation" curve
     state: dict[str, Any] = {"step": 0, "best_score": None, "best_step": None, "train_seconds": 0.0,
-                             "validation": [], "hparams": _plain({**method_class.defaults, **hparams})}
+                             "validation": [], "hparams": every_hparam}
     last, best = ckpt_dir / "last.pt", ckpt_dir / "best.pt"
     if resume and last.exists():
         saved = torch.load(last, weights_only=True)
@@ -250,7 +251,7 @@ def _run(cfg: RunConfig, bench: BenchmarkDataset, entry, steps: int, eval_every:
         torch.set_rng_state(saved["torch_rng"])
         state = {"validation": [], **saved["state"]}  # checkpoints of older versions have no curve
         if "hparams" in state:  # checkpoints before 2026-12-18 do not say
-            _check_hparams(last, state["hparams"], hparams, method_class.defaults)
+            _check_hparams(last, state["hparams"], every_hparam, method_class.defaults)
         log(f"resuming {cfg.method} on {cfg.dataset} seed {cfg.seed} at step {state['step']}")
     ckpt_dir.mkdir(parents=True, exist_ok=True)
 
