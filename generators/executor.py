@@ -13,6 +13,7 @@ import os
 import sys
 from collections.abc import Callable, Sequence
 from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
+from concurrent.futures.process import BrokenProcessPool
 from typing import Any, TypeVar
 
 from generators.errors import UsageError
@@ -20,6 +21,11 @@ from generators.errors import UsageError
 T = TypeVar("T")
 R = TypeVar("R")
 EXECUTORS = ("local", "ray")
+# A worker killed by a native crash (Mesa's llvmpipe has segfaulted in glReadPixels about once in
+# 50,000 Distractor frames on a 2 GHz AMD EPYC VM, 2026-12-18) breaks the whole pool: the tasks not
+# finished are run again in a new pool, as Ray's max_retries does. Their bytes do not depend on the
+# attempt. A task that kills its worker every time stops the run after this many restarts in a row.
+MAX_POOL_RESTARTS = 2
 _THREAD_VARIABLES = ("LP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS")
 
 
@@ -53,17 +59,40 @@ def run_tasks(
         for task in tasks:
             on_done(fn(task))
         return
+    remaining = list(range(len(tasks)))
+    fruitless = 0  # pools broken since a task last finished
+    while remaining:
+        unfinished = len(remaining)
+        try:
+            _run_pool(fn, tasks, remaining, on_done, workers)
+        except BrokenProcessPool as exc:
+            fruitless = 1 if len(remaining) < unfinished else fruitless + 1
+            if fruitless > MAX_POOL_RESTARTS:
+                raise RuntimeError(f"worker processes died {fruitless} times in a row without finishing a "
+                                   "task; giving up (finished tasks are kept)") from exc
+            print(f"warning: a worker process died ({exc.__class__.__name__}); running the "
+                  f"{len(remaining)} unfinished task(s) again in new workers", file=sys.stderr, flush=True)
+
+
+def _run_pool(fn: Callable[[T], R], tasks: Sequence[T], remaining: list[int],
+              on_done: Callable[[R], None], workers: int) -> None:
+    """Run ``tasks[i]`` for ``i`` in ``remaining`` in one process pool, removing each index as its
+    result is handed to ``on_done``. A dead worker breaks the whole pool (BrokenProcessPool), and
+    the indices still in ``remaining`` are what a new pool has to run."""
     # spawn, not fork: renderers and torch hold threads and GL contexts that must not be forked.
     # One shard per core already fills the machine: single-threaded BLAS and llvmpipe in the
     # workers avoid oversubscription (measured: Distractor generation 118 -> 148 images/s).
     with _single_threaded_children(), ProcessPoolExecutor(
-            workers, mp_context=multiprocessing.get_context("spawn")) as pool:
-        pending = {pool.submit(fn, task) for task in tasks}
+            min(workers, len(remaining)), mp_context=multiprocessing.get_context("spawn")) as pool:
+        index = {pool.submit(fn, tasks[i]): i for i in remaining}
+        pending = set(index)
         try:
             while pending:
                 done, pending = wait(pending, return_when=FIRST_COMPLETED)
                 for future in done:
-                    on_done(future.result())
+                    result = future.result()
+                    remaining.remove(index[future])
+                    on_done(result)
         except BaseException:
             for future in pending:
                 future.cancel()
