@@ -69,7 +69,7 @@ def run_tasks(
             fruitless = 1 if len(remaining) < unfinished else fruitless + 1
             if fruitless > MAX_POOL_RESTARTS:
                 raise RuntimeError(f"worker processes died {fruitless} times in a row without finishing a "
-                                   "task; giving up (finished tasks are kept)") from exc
+                                   "task; giving up (finished tasks are kept: rerun to go on)") from exc
             print(f"warning: a worker process died ({exc.__class__.__name__}); running the "
                   f"{len(remaining)} unfinished task(s) again in new workers", file=sys.stderr, flush=True)
 
