@@ -40,7 +40,8 @@ from leaderboard.tables import (
 _SAFE_NAME = re.compile(r"[A-Za-z0-9][A-Za-z0-9._+-]*")
 FINGERPRINT_PREFIX = 12
 
-LEGEND = ("Mean ± sample standard deviation (n − 1) over seeds; n is the number of seeds; the best mean "
+LEGEND = ("Mean ± sample standard deviation (n − 1) over seeds, the mean alone where one seed gives no "
+          "spread; n is the number of seeds; the best mean "
           "of each column is in bold (↑ higher is better, ↓ lower is better). IC: `test_ic`, unseen "
           "objects of the training categories; CC: `test_cc`, unseen categories.")
 CURVE_NOTES = {  # the note under a curve table, by curve name

@@ -4,8 +4,9 @@ One table per (dataset, preset); a row per method variant (a record's ``label``,
 ``cnp (max, FCL) + DA``, or else its method); for each evaluation split present (``test_ic``
 as IC, ``test_cc`` as CC) the headline metric and then every other metric that all the table's
 records with that split report. A cell is the mean ± sample standard deviation (n − 1) over seeds,
-with ± 0.00 for a single seed; the best mean of each column is bold. Numbers in a column share one
-number of decimals: enough for three significant digits of the largest mean, at least two.
+and the mean alone for a single seed (whose spread is unknown, not zero); the best mean of each
+column is bold. Numbers in a column share one number of decimals: enough for three significant
+digits of the largest mean, at least two.
 """
 
 from __future__ import annotations
@@ -43,7 +44,7 @@ class Column:
 @dataclass(frozen=True)
 class Cell:
     mean: float
-    std: float
+    std: float  # NaN for one seed: a sample standard deviation needs two
     n: int  # seeds behind the cell
 
 
@@ -104,12 +105,13 @@ class Table:
         return frozenset(i for i, m in means.items() if fixed(m, d) == top)
 
     def cell_text(self, i: int, j: int) -> str:
-        """``mean ± std`` in the column's decimals, with ``(n=k)`` where fewer seeds than the row's n."""
+        """``mean ± std`` in the column's decimals (the mean alone from one seed), with ``(n=k)`` where
+        fewer seeds than the row's n."""
         cell = self.rows[i].cells[j]
         if cell is None:
             return MISSING
         d = self.decimals(j)
-        text = f"{fixed(cell.mean, d)} ± {fixed(cell.std, d)}"
+        text = fixed(cell.mean, d) if cell.n == 1 else f"{fixed(cell.mean, d)} ± {fixed(cell.std, d)}"
         return text if cell.n == self.rows[i].n else f"{text} (n={cell.n})"
 
     def _column(self, j: int) -> list[Cell]:
@@ -211,7 +213,7 @@ def _row(runs: list[ResultRecord], columns: list[Column]) -> Row:
         values = [scores[col.metric] for r in runs
                   if (scores := _scores(r, col.split)) is not None and col.metric in scores]
         # fmean sums exactly and stdev works in fractions, so record order cannot change a digit
-        cells.append(Cell(statistics.fmean(values), statistics.stdev(values) if len(values) > 1 else 0.0,
+        cells.append(Cell(statistics.fmean(values), statistics.stdev(values) if len(values) > 1 else math.nan,
                           len(values)) if values else None)
     versions = sorted({r.method_version for r in runs})
     return Row(runs[0].method, ", ".join(versions), tuple(r.seed for r in runs), tuple(cells), runs[0].label)
@@ -247,7 +249,8 @@ CSV_FIELDS = ("dataset", "preset", "fingerprint", "method", "method_version", "s
 
 
 def csv_text(table: Table) -> str:
-    """One line per (method, column) with the raw mean, std and n (floats at full precision)."""
+    """One line per (method, column) with the raw mean, std and n (floats at full precision; std is
+    empty for one seed)."""
     buf = io.StringIO()
     writer = csv.writer(buf, lineterminator="\n")
     writer.writerow(CSV_FIELDS)
@@ -257,5 +260,5 @@ def csv_text(table: Table) -> str:
                 continue
             writer.writerow([table.dataset, table.preset, table.fingerprint, row.method, row.method_version,
                              col.split, col.metric, col.label, str(col.higher_is_better).lower(),
-                             repr(cell.mean), repr(cell.std), cell.n, row.name])
+                             repr(cell.mean), "" if cell.n == 1 else repr(cell.std), cell.n, row.name])
     return buf.getvalue()

@@ -82,7 +82,7 @@ def test_rows_are_named_by_label_and_clustering_has_its_own_table():
     text = markdown_table(clusters[0]).splitlines()
     assert text[0] == "| Method | n | ARI ↑ | DBI ↓ |"
     assert text[2] == "| cnp (max) + DA | 2 | 0.250 ± 0.071 | 1.00 ± 0.00 |"
-    assert text[3] == "| cnp (max, FCL) + DA | 1 | **0.900 ± 0.000** | **0.50 ± 0.00** |"
+    assert text[3] == "| cnp (max, FCL) + DA | 1 | **0.900** | **0.50** |"
 
 
 def test_curves_average_seeds_per_point_and_render_as_a_table_and_a_plot():

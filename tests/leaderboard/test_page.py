@@ -48,7 +48,7 @@ def test_csv_parses_back_to_the_raw_means_stds_and_n(tmp_path):
     assert cell["label"] == "ADD-0.1d (%)" and cell["method_version"] == "1"
     err = next(r for r in rows
                if r["method"] == "cnp" and r["split"] == "test_ic" and r["metric"] == "rot_err")
-    assert (float(err["mean"]), float(err["std"]), err["n"]) == (15.0, 0.0, "1")
+    assert (float(err["mean"]), err["std"], err["n"]) == (15.0, "", "1")  # one seed: no spread
     assert err["higher_is_better"] == "false"
 
 

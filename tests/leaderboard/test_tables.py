@@ -1,10 +1,13 @@
 """Tables: columns, mean ± std by hand, bold on the best row either way, formatting, order."""
 
+import csv
+import io
+import math
 import random
 
 import pytest
 
-from leaderboard.tables import MISSING, build_tables, fixed, markdown_escape, markdown_table
+from leaderboard.tables import MISSING, build_tables, csv_text, fixed, markdown_escape, markdown_table
 from tests.leaderboard.factory import OTHER_FINGERPRINT, make_record
 
 # context-mean, three seeds: IC add 50, 52, 57 -> mean 53, deviations -3, -1, 4, sample variance 26/2 = 13
@@ -60,10 +63,12 @@ def test_mean_and_sample_std_over_three_seeds():
     ]
 
 
-def test_a_single_seed_shows_zero_std():
+def test_a_single_seed_shows_the_mean_alone_and_no_std():
     table = table_of(ONE_SEED)
-    assert table.rows[0].n == 1 and table.rows[0].cells[0].std == 0.0
-    assert table.cell_text(0, 0) == "60.00 ± 0.00"
+    assert table.rows[0].n == 1 and math.isnan(table.rows[0].cells[0].std)
+    assert table.cell_text(0, 0) == "60.00"
+    rows = list(csv.DictReader(io.StringIO(csv_text(table))))
+    assert rows[0]["n"] == "1" and rows[0]["std"] == "" and float(rows[0]["mean"]) == 60.0
 
 
 def test_best_mean_is_bold_on_the_right_row_for_both_directions():
@@ -74,7 +79,7 @@ def test_best_mean_is_bold_on_the_right_row_for_both_directions():
     # IC add: 60 > 53 (higher is better); rot_err: 12 < 15 and 24 < 30 (lower is better); CC add 42 > 30
     assert best == [{"cnp"}, {"context-mean"}, {"context-mean"}, {"context-mean"}]
     lines = markdown_table(table).splitlines()
-    assert lines[2] == "| cnp | 1 | **60.00 ± 0.00** | 15.00 ± 0.00 | 30.00 ± 0.00 | 30.00 ± 0.00 |"
+    assert lines[2] == "| cnp | 1 | **60.00** | 15.00 | 30.00 | 30.00 |"
     assert lines[3] == (
         "| context-mean | 3 | 53.00 ± 3.61 | **12.00 ± 2.00** | **42.00 ± 2.65** | **24.00 ± 4.00** |"
     )
@@ -123,7 +128,7 @@ def test_a_metric_only_some_records_report_is_left_out_and_a_missing_split_is_a_
     table = table_of(THREE_SEEDS + [extra])
     assert "psnr" not in {c.metric for c in table.columns}
     maml = [row.method for row in table.rows].index("maml")
-    assert [table.cell_text(maml, j) for j in range(4)] == ["1.00 ± 0.00", "2.00 ± 0.00", MISSING, MISSING]
+    assert [table.cell_text(maml, j) for j in range(4)] == ["1.00", "2.00", MISSING, MISSING]
 
 
 def test_a_cell_with_fewer_seeds_than_its_row_says_so():
