@@ -76,9 +76,9 @@ shapenet1d() {  # Table 3.3, without and with DA: CNP (CA) and CNP (max) below M
 }
 
 shapenet2d() {  # Table 3.4, Fig. 3.2b, without augmentation and with DR: DR far below none
-    local dr
+    local dr  # the thesis' Table 3.4 and Fig. 3.2b are CNP (CA); its MAML has no ShapeNet2D row
     for dr in "" --dr; do
-        run shapenet2d $CNP_SHAPENET2D --method cnp --hparam aggregator=max $dr
+        run shapenet2d $CNP_SHAPENET2D --method cnp --hparam aggregator=ca $dr
         run shapenet2d $MAML_SHAPENET2D --method maml $dr
     done
 }
