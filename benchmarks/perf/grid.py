@@ -27,7 +27,7 @@ CONFIGS = (
     ("distractor", "maml", {}, ("da",)),
     ("shapenet1d", "cnp", {"aggregator": "ca"}, ("da",)),
     ("shapenet1d", "maml", {}, ("da",)),
-    ("shapenet2d", "cnp", {}, ("dr",)),
+    ("shapenet2d", "cnp", {"aggregator": "ca"}, ("dr",)),
     ("shapenet2d", "maml", {}, ("dr",)),
     ("pascal1d", "cnp", {"aggregator": "mean"}, ("mr",)),
     ("pascal1d", "maml", {}, ("mr",)),
