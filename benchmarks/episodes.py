@@ -24,6 +24,7 @@ from generators.features import Image
 
 EVAL_SEED = 2**31 - 1  # the evaluation episodes' own stream, apart from every training seed
 CURVE_STREAM = 1  # spawn key of the context-size curve's episodes within EVAL_SEED
+DRAW_STREAM = 2  # spawn key of the second and later evaluation draws within EVAL_SEED
 _POOLS: dict[int, ThreadPoolExecutor] = {}
 
 
@@ -219,19 +220,30 @@ def train_loader(episodes: TrainEpisodes, workers: int = 0) -> torch.utils.data.
     )
 
 
-def eval_batches(index: TaskIndex, k: int, targets: int, tasks_per_batch: int) -> Iterator[Batch]:
-    """The fixed evaluation episodes of a split: every task once, its draw seeded by its number.
-    A generator, so evaluating a large split holds one batch of decoded images at a time."""
+def eval_rng(task: int, draw: int = 0) -> np.random.Generator:
+    """The stream of task ``task``'s evaluation draw ``draw``; draw 0 is the one every record before
+    several draws (2026-12-18) was scored on."""
+    if draw == 0:
+        return step_rng(EVAL_SEED, task)
+    return np.random.default_rng(np.random.SeedSequence(EVAL_SEED, spawn_key=(task, DRAW_STREAM, draw)))
+
+
+def eval_batches(index: TaskIndex, k: int, targets: int, tasks_per_batch: int,
+                 draws: int = 1) -> Iterator[Batch]:
+    """The fixed evaluation episodes of a split: every task ``draws`` times, each draw of contexts
+    and targets seeded by (task, draw), all tasks of draw 0 first. A generator, so evaluating a
+    large split holds one batch of decoded images at a time."""
     k = index.max_context(k)
-    for first in range(0, len(index), tasks_per_batch):
-        group = range(first, min(first + tasks_per_batch, len(index)))
-        parts = [index.episode([task], k, targets, step_rng(EVAL_SEED, task)) for task in group]
-        yield Episode(
-            *(
-                np.concatenate([getattr(p, f) for p in parts])
-                for f in ("context_x", "context_y", "target_x", "target_y")
-            )
-        ).to_batch()
+    for draw in range(draws):
+        for first in range(0, len(index), tasks_per_batch):
+            group = range(first, min(first + tasks_per_batch, len(index)))
+            parts = [index.episode([task], k, targets, eval_rng(task, draw)) for task in group]
+            yield Episode(
+                *(
+                    np.concatenate([getattr(p, f) for p in parts])
+                    for f in ("context_x", "context_y", "target_x", "target_y")
+                )
+            ).to_batch()
 
 
 def curve_batches(index: TaskIndex, largest: int, targets: int, tasks_per_batch: int) -> Iterator[Batch]:

@@ -67,6 +67,11 @@ class PoseTask:
         """Record fields beyond the metrics: the per-category table of the last evaluations."""
         return {"per_category": {s: v for s, v in self.per_category.items() if s in TEST_SPLITS}}
 
+    @property
+    def record_config(self) -> dict[str, Any]:
+        """What the record's config says of the evaluation protocol: nothing beyond the registry's."""
+        return {}
+
     def metric_info(self) -> dict[str, dict[str, Any]]:
         return {m: {"higher_is_better": HIGHER[m], "label": LABELS[m]} for m in self.bench.metrics}
 

@@ -31,6 +31,9 @@ class BenchmarkDataset:
     context_range: tuple[int, int] = (2, 15)  # K is drawn from this range per training batch
     eval_context: int = 10  # K of the fixed evaluation episodes
     targets: int = 15  # target samples per task
+    # regression: the independent draws of contexts and targets each test task is scored on, so that a
+    # split of few tasks (ShapeNet1D's test_cc has 6) is not read off one draw; validation scores one
+    eval_draws: int = 1
     tasks_per_batch: int = 10
     seed: int = 0  # the dataset seed behind the pinned fingerprints
     kind: str = "regression"  # regression (image -> label, `benchmarks.episodes`) | pose (`pose_episodes`)
@@ -62,7 +65,10 @@ TAU = 2 * 3.141592653589793
 # The thesis' image-regression benchmarks (chapter 3). Fingerprints are of seed 0 on the pinned
 # software (requirements/constraints.txt) under `generators.portable`'s CPU settings (measured on an
 # AMD EPYC, 2026-12-18; the earlier pins, made on Intel Xeons without those settings, do not
-# regenerate elsewhere); a recipe change bumps its version and these on purpose.
+# regenerate elsewhere); a recipe change bumps its version and these on purpose. eval_draws gives
+# each test split at least 60 (task, draw) episodes: Distractor's have 100 and 200 tasks, ShapeNet1D's
+# and ShapeNet2D's test_cc 6 (one draw's score there moves by 4.7 deg from draw to draw for CNP (CA)
+# on ShapeNet1D), Pascal1D's test_ic 3.
 DATASETS.register("distractor", BenchmarkDataset(
     "distractor", "distractor", inputs=("image",), label="centre", label_kind="vector",
     metrics=("pixel_err",), headline="pixel_err",
@@ -71,16 +77,19 @@ DATASETS.register("distractor", BenchmarkDataset(
 DATASETS.register("shapenet1d", BenchmarkDataset(
     "shapenet1d", "shapenet1d", inputs=("image",), label="azimuth", label_kind="angle", label_period=TAU,
     metrics=("angular_err_deg", "cos_sin_loss"), headline="angular_err_deg",
+    eval_draws=10,
     fingerprints={"tiny": "8f2fa7d0020acecce620b84a2852b397ccdf5c5ac43fca3e78ce4f1f6a33b2a7",
                   "small": "d71d28eed431bc53004f309c52f1550adaf4db0175ee7c8ac7ea5e194f24f2b7"}))
 DATASETS.register("shapenet2d", BenchmarkDataset(
     "shapenet2d", "shapenet2d", inputs=("image",), label="quaternion", label_kind="quaternion",
     metrics=("quat_loss",), headline="quat_loss",
+    eval_draws=10,
     fingerprints={"tiny": "e71de5b102d592c4da954df727fc6cfb8bab688d50000928bb60345b0e5a59c6",
                   "small": "752946dc6c5f5466384f06b296ad23f57ec88fb504966bf264561563d38182b7"}))
 DATASETS.register("pascal1d", BenchmarkDataset(
     "pascal1d", "pascal1d", inputs=("image",), label="azimuth_norm", label_kind="vector",
     metrics=("mse",), headline="mse",
+    eval_draws=20,
     fingerprints={"tiny": "66b11ebc8e616966fd648ea0083e0c4bf0625a51d60f2dcef3dc2608826c7c61",
                   "small": "c6cfc99769d00b5947becfe05a9e603dd0f30dad8d0913b0f7ef25a79f1393fe"}))
 # The 6D-pose benchmarks (chapter 4) on MCMS: a task is one queried object; 2-8 of its 12 images of a

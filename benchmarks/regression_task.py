@@ -32,10 +32,12 @@ def score(bench: BenchmarkDataset, pred: np.ndarray, target: np.ndarray) -> dict
     return out
 
 
-def evaluate(method: Method, bench: BenchmarkDataset, index: TaskIndex, device: str) -> dict[str, float]:
+def evaluate(method: Method, bench: BenchmarkDataset, index: TaskIndex, device: str,
+             draws: int = 1) -> dict[str, float]:
+    """Every metric over the targets of ``draws`` fixed draws of every task of ``index``."""
     preds, targets = [], []
     with torch.no_grad():
-        for batch in eval_batches(index, bench.eval_context, bench.targets, bench.tasks_per_batch):
+        for batch in eval_batches(index, bench.eval_context, bench.targets, bench.tasks_per_batch, draws):
             batch = batch.to(device)
             preds.append(method.predict(batch).reshape(-1, batch.target_y.shape[-1]).cpu().numpy())
             targets.append(batch.target_y.reshape(-1, batch.target_y.shape[-1]).cpu().numpy())
@@ -76,7 +78,14 @@ class RegressionTask:
         return [s for s in EVAL_SPLITS if s in self.indexes]
 
     def evaluate(self, method: Method, split: str, device: str) -> dict[str, float]:
-        return evaluate(method, self.bench, self.indexes[split], device)
+        # validation (model selection, every eval_every steps) scores one draw; the tests, eval_draws
+        draws = self.bench.eval_draws if split in TEST_SPLITS else 1
+        return evaluate(method, self.bench, self.indexes[split], device, draws)
+
+    @property
+    def record_config(self) -> dict[str, Any]:
+        """What the record's config says of the evaluation protocol."""
+        return {"eval_draws": self.bench.eval_draws}
 
     def extras(self, method: Method, device: str) -> dict[str, Any]:
         tests = {s: self.indexes[s] for s in TEST_SPLITS if s in self.indexes}

@@ -312,7 +312,7 @@ def _run(cfg: RunConfig, bench: BenchmarkDataset, entry, steps: int, eval_every:
         "preset": cfg.preset, "fingerprint": dataset.card.fingerprint,
         "seed": cfg.seed, "config": {**method.hparams, "steps": steps, "eval_every": eval_every,
                                      "best_step": state["best_step"], "threads": torch.get_num_threads(),
-                                     **aug.config},
+                                     **aug.config, **task.record_config},
         "steps": steps, "metrics": metrics, "headline": bench.headline, "metric_info": metric_info,
         "train_seconds": round(state["train_seconds"], 3),
         "eval_seconds": round(time.perf_counter() - eval_start, 3),

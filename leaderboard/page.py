@@ -119,7 +119,10 @@ def _provenance(table: Table) -> list[tuple[str, str]]:
     facts = [("fingerprint", table.fingerprint[:FINGERPRINT_PREFIX])]
     if table.test_fingerprint:
         facts.append(("test fingerprint", table.test_fingerprint[:FINGERPRINT_PREFIX]))
-    return [*facts, ("recipe", recipe), ("headline", headline)]
+    facts += [("recipe", recipe), ("headline", headline)]
+    if table.eval_draws > 1:
+        facts.append(("test draws per task", str(table.eval_draws)))
+    return facts
 
 
 def readme_text(tables: list[Table], curves: dict | None = None, clusters: dict | None = None) -> str:

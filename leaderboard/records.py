@@ -104,6 +104,12 @@ class ResultRecord:
             if undescribed:
                 raise RecordError(f"clustering.scores: {', '.join(undescribed)} not in metric_info")
 
+    @property
+    def eval_draws(self) -> int:
+        """How many draws of each test task its test scores average (``config.eval_draws``; records
+        made before there was a choice, 2026-12-18, were scored on one)."""
+        return int(self.config.get("eval_draws", 1))
+
     def to_json(self) -> str:
         """The record as JSON: fields in schema order (optional ones only when they hold a value),
         nested keys sorted, newline at the end."""

@@ -78,6 +78,7 @@ class Table:
     columns: tuple[Column, ...]
     rows: tuple[Row, ...]
     test_fingerprint: str | None = None  # a train->test table's test dataset (--eval-dataset)
+    eval_draws: int = 1  # draws of each test task behind every score (one per table: `validate`)
 
     @property
     def n_records(self) -> int:
@@ -204,7 +205,7 @@ def _table(records: list[ResultRecord], splits: tuple[str, ...]) -> Table:
     rows = tuple(_row(runs, columns) for _, runs in sorted(by_row.items()))
     test = first.eval_dataset["fingerprint"] if first.eval_dataset else None
     return Table(table_dataset(first), first.preset, first.fingerprint, first.recipe, first.recipe_version,
-                 first.variant, first.headline, tuple(columns), rows, test)
+                 first.variant, first.headline, tuple(columns), rows, test, first.eval_draws)
 
 
 def _row(runs: list[ResultRecord], columns: list[Column]) -> Row:

@@ -26,9 +26,9 @@ def validate(records_with_paths: Iterable[tuple[str, ResultRecord | Exception]],
     schema; unknown method; unknown (dataset, preset); fingerprint other than the pinned one (of the
     test dataset too, for a record tested on another one);
     non-finite metric values (curves and clustering scores included), or the headline missing from
-    a test split it has; a headline, metric description or method version that disagrees with an
-    accepted record of the same table (or method); a seed already accepted for the same table row
-    (method and label) on the same (dataset, preset).
+    a test split it has; a headline, metric description, number of evaluation draws or method
+    version that disagrees with an accepted record of the same table (or method); a seed already
+    accepted for the same table row (method and label) on the same (dataset, preset).
     """
     accepted: list[ResultRecord] = []
     rejected: list[tuple[str, str]] = []
@@ -117,6 +117,9 @@ def _consistent(record: ResultRecord, tables: dict, methods: dict) -> str | None
         for metric in sorted(set(record.metric_info) & set(first.metric_info)):
             if record.metric_info[metric] != first.metric_info[metric]:
                 return f"metric_info for {metric!r} differs from {first_path} for {where}"
+        if record.eval_draws != first.eval_draws:
+            return (f"scored on {record.eval_draws} evaluation draws, {first_path} on "
+                    f"{first.eval_draws}, for {where}")
     key = (record.method, record.dataset, record.preset)
     if key in methods:
         first_path, first = methods[key]

@@ -33,7 +33,7 @@ def _register_test_entries() -> None:
     DATASETS.register("toy", BenchmarkDataset(
         name="toy", recipe="toy", inputs=("image",), label="centre", label_kind="vector",
         metrics=("pixel_err",), headline="pixel_err", fingerprints={"tiny": TOY_TINY_FINGERPRINT},
-        context_range=(1, 2), eval_context=2, targets=1, tasks_per_batch=4))
+        context_range=(1, 2), eval_context=2, targets=1, tasks_per_batch=4, eval_draws=2))
     METHODS.register("linear-test", MethodEntry(
         "linear-test", "tests.benchmarks.linear_method:LinearMethod", datasets=("toy",),
         smoke={"lr": 1e-2}, steps=6))

@@ -64,6 +64,18 @@ def test_eval_episodes_cover_every_task_and_are_fixed(toy_dataset):
     assert all(torch.equal(a.target_y, b.target_y) for a, b in zip(first, again, strict=True))
 
 
+def test_further_eval_draws_follow_the_first_and_differ_from_it(toy_dataset):
+    index = TaskIndex(open_dataset(toy_dataset), "test_cc", ["image"], "centre")
+    one = list(eval_batches(index, k=2, targets=1, tasks_per_batch=4))
+    three = list(eval_batches(index, k=2, targets=1, tasks_per_batch=4, draws=3))
+    assert len(one) == 1 and len(three) == 3
+    assert torch.equal(one[0].context_y, three[0].context_y)  # draw 0 is the one-draw protocol
+    assert torch.equal(one[0].target_y, three[0].target_y)
+    assert not torch.equal(three[1].context_y, three[2].context_y)
+    again = list(eval_batches(index, k=2, targets=1, tasks_per_batch=4, draws=3))
+    assert all(torch.equal(a.target_y, b.target_y) for a, b in zip(three, again, strict=True))
+
+
 def test_task_augmentation_shifts_context_and_target_together():
     y = np.zeros((3, 2, 1), np.float32)
     ep = Episode(

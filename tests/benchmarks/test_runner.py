@@ -40,12 +40,20 @@ def test_context_mean_record_matches_a_direct_computation(tmp_path, monkeypatch)
 
     bench = DATASETS.get("toy")
     dataset = ensure_dataset(bench, "tiny", log=lambda m: None)
-    index = TaskIndex(dataset, "test_cc", ["image"], "centre")
-    errors = []
-    for batch in eval_batches(index, bench.eval_context, bench.targets, bench.tasks_per_batch):
-        mean = batch.context_y.numpy().mean(axis=1, keepdims=True)
-        errors.append(np.linalg.norm(batch.target_y.numpy() - mean, axis=-1).ravel())
-    assert record["metrics"]["test_cc"]["pixel_err"] == pytest.approx(float(np.concatenate(errors).mean()))
+
+    def direct(split: str, draws: int) -> float:
+        index = TaskIndex(dataset, split, ["image"], "centre")
+        errors = []
+        for batch in eval_batches(index, bench.eval_context, bench.targets, bench.tasks_per_batch, draws):
+            mean = batch.context_y.numpy().mean(axis=1, keepdims=True)
+            errors.append(np.linalg.norm(batch.target_y.numpy() - mean, axis=-1).ravel())
+        return float(np.concatenate(errors).mean())
+
+    # the tests average the benchmark's eval_draws (2 for toy) draws of each task; validation one
+    assert bench.eval_draws == 2 and record["config"]["eval_draws"] == 2
+    assert record["metrics"]["test_cc"]["pixel_err"] == pytest.approx(direct("test_cc", 2))
+    assert record["metrics"]["test_cc"]["pixel_err"] != pytest.approx(direct("test_cc", 1))
+    assert record["metrics"]["val_ic"]["pixel_err"] == pytest.approx(direct("val_ic", 1))
 
 
 def test_records_are_not_overwritten_without_resume(tmp_path, monkeypatch):

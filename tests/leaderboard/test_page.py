@@ -128,3 +128,12 @@ def test_a_table_tested_on_another_dataset_is_written_under_a_safe_name(tmp_path
     readme = (tmp_path / "README.md").read_text()
     assert "## distractor-&gt;other · tiny" in readme and "(distractor-on-other-tiny.csv)" in readme
     assert "test fingerprint `eeeeeeeeeeee`" in readme and readme.count("test fingerprint") == 1
+
+
+def test_a_table_scored_on_several_draws_says_how_many(tmp_path):
+    draws = {"lr": 0.001, "eval_draws": 10}
+    write_report([make_record(config=draws), make_record(preset="small")], tmp_path)
+    readme = (tmp_path / "README.md").read_text()
+    assert "headline ADD-0.1d (%) · test draws per task 10 · [CSV](distractor-tiny.csv)" in readme
+    assert readme.count("test draws per task") == 1  # the one-draw table says nothing
+    assert "test draws per task 10" in (tmp_path / "index.html").read_text()

@@ -83,6 +83,15 @@ def test_a_table_keeps_one_headline_metric_description_and_method_version():
     ]
 
 
+def test_a_table_keeps_one_number_of_evaluation_draws():
+    older = make_record()  # no eval_draws in its config: one draw
+    ten = make_record("cnp", config={"lr": 0.001, "eval_draws": 10})
+    one = make_record("cnp", seed=1, config={"eval_draws": 1})
+    assert judge(older, one) == ([older, one], [])
+    reason = "scored on 10 evaluation draws, r0.json on 1, for distractor/tiny"
+    assert judge(older, ten)[1] == [("r1.json", reason)]
+
+
 def test_every_rejection_has_exactly_one_one_line_reason():
     items = [make_record("mystery", fingerprint=OTHER_FINGERPRINT, ic=float("nan")), RecordError("x")]
     _, rejected = judge(*items)
