@@ -9,8 +9,8 @@
 ``mvbench report leaderboard/results/*.json --out leaderboard``). ``restore`` copies the published
 records whose ``<dataset>-<preset>`` matches GLOB into RUNS where missing, so that ``mvbench run
 --resume`` skips them: on a fresh clone, a reproduction grid longer than one sitting goes on from
-what was committed. Only records made on the data the registry pins now are restored (a record on
-data pinned before is to be run again).
+what was committed. Only records made on the data the registry pins now, and scored on as many
+evaluation draws as it asks now, are restored (another record is to be run, or scored, again).
 """
 
 from __future__ import annotations
@@ -18,14 +18,19 @@ from __future__ import annotations
 import argparse
 import fnmatch
 import json
+import re
 import shutil
 import sys
 from pathlib import Path
+
+RECORD_NAME = re.compile(r"seed-[0-9]+\.json")
 
 
 def publish(runs: Path, board: Path) -> list[Path]:
     out = []
     for record in sorted(runs.glob("*/*/seed-*.json")):
+        if not RECORD_NAME.fullmatch(record.name):  # e.g. a record set aside as seed-0.old.json
+            continue
         target = board / "results" / f"{record.parent.parent.name}--{record.parent.name}--{record.name}"
         target.parent.mkdir(parents=True, exist_ok=True)
         shutil.copyfile(record, target)
@@ -41,14 +46,21 @@ def _on_pinned_data(record: dict, pins: dict[tuple[str, str], str]) -> bool:
     return not test or pins.get((test.get("dataset"), preset)) == test.get("fingerprint")
 
 
-def restore(runs: Path, board: Path, datasets: str, pins: dict[tuple[str, str], str]) -> list[Path]:
+def _on_current_protocol(record: dict, draws: dict[str, int]) -> bool:
+    return (record.get("config") or {}).get("eval_draws", 1) == draws.get(record.get("dataset"), 1)
+
+
+def restore(runs: Path, board: Path, datasets: str, pins: dict[tuple[str, str], str],
+            draws: dict[str, int] | None = None) -> list[Path]:
+    """``draws``: dataset -> the evaluation draws the registry asks for (absent: one)."""
     out = []
     for record in sorted((board / "results").glob("*--*--seed-*.json")):
         variant, run_name, seed = record.stem.split("--")
         if not fnmatch.fnmatch(run_name, datasets):
             continue
         target = runs / variant / run_name / f"{seed}.json"
-        if target.exists() or not _on_pinned_data(json.loads(record.read_text()), pins):
+        data = json.loads(record.read_text())
+        if target.exists() or not _on_pinned_data(data, pins) or not _on_current_protocol(data, draws or {}):
             continue
         target.parent.mkdir(parents=True, exist_ok=True)
         shutil.copyfile(record, target)
@@ -69,9 +81,10 @@ def main(argv: list[str] | None = None) -> int:
             return 2
         copied = publish(args.runs, args.board)
     else:
-        from benchmarks.registry import pinned_fingerprints
+        from benchmarks.registry import DATASETS, pinned_fingerprints
 
-        copied = restore(args.runs, args.board, args.datasets, pinned_fingerprints())
+        draws = {name: DATASETS.get(name).eval_draws for name in DATASETS.names()}
+        copied = restore(args.runs, args.board, args.datasets, pinned_fingerprints(), draws)
     print(f"{args.action}: {len(copied)} records")
     return 0
 

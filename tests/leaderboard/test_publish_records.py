@@ -26,6 +26,7 @@ def test_records_go_to_the_board_under_their_published_names(tmp_path):
     record = _record(tmp_path / "runs" / "cnp,aggregator=ca+da" / "shapenet1d-small" / "seed-1.json",
                      "shapenet1d", "a" * 64)
     (tmp_path / "runs" / "maml" / "pascal1d-small").mkdir(parents=True)  # no record: nothing copied
+    _record(record.with_name("seed-1.one-draw.json"), "shapenet1d", "a" * 64)  # set aside: not a record
     done = subprocess.run([sys.executable, str(SCRIPT), "publish", "runs", "--board", "board"], cwd=tmp_path,
                           capture_output=True, text=True)
     assert done.returncode == 0, done.stderr
@@ -52,6 +53,17 @@ def test_restore_brings_back_only_missing_records_on_the_pinned_data(tmp_path):
     restored = published_records.restore(runs, board, "mcms-*", PINS)
     assert [p.relative_to(runs).as_posix() for p in restored] == [
         "gaml/mcms-pbr-on-mcms-occlusion-small/seed-2.json"]
+
+
+def test_restore_skips_records_scored_on_another_number_of_draws(tmp_path):
+    results = tmp_path / "board" / "results"
+    _record(results / "maml--shapenet1d-small--seed-0.json", "shapenet1d", "a" * 64)  # one draw
+    _record(results / "cnp--shapenet1d-small--seed-0.json", "shapenet1d", "a" * 64, config={"eval_draws": 10})
+    _record(results / "gaml--mcms-pbr-small--seed-0.json", "mcms-pbr", "b" * 64, config={})
+    runs = tmp_path / "runs"
+    restored = published_records.restore(runs, tmp_path / "board", "*", PINS, {"shapenet1d": 10})
+    assert sorted(p.relative_to(runs).as_posix() for p in restored) == [
+        "cnp/shapenet1d-small/seed-0.json", "gaml/mcms-pbr-small/seed-0.json"]
 
 
 def test_publishing_needs_a_run_folder(tmp_path):
