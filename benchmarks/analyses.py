@@ -49,7 +49,8 @@ def predict_context_sizes(method: Method, batch: Batch, sizes: list[int]) -> lis
 
 def context_curve(method: Method, bench: BenchmarkDataset, indexes: dict[str, TaskIndex],
                   device: str) -> dict[str, Any] | None:
-    """``{"metric": headline, "x": [K...], "splits": {split: [value per K]}}``, or None without splits."""
+    """``{"metric": headline, "x": [K...], "splits": {split: [value per K]}}``, or None without splits;
+    each value over the targets of the benchmark's ``eval_draws`` draws of every task, as the tests."""
     if not indexes:
         return None
     largest = min(index.max_context(max(CONTEXT_SIZES)) for index in indexes.values())
@@ -59,7 +60,8 @@ def context_curve(method: Method, bench: BenchmarkDataset, indexes: dict[str, Ta
         for split, index in indexes.items():
             preds: dict[int, list[np.ndarray]] = {k: [] for k in sizes}
             targets: dict[int, list[np.ndarray]] = {k: [] for k in sizes}
-            for batch in curve_batches(index, max(sizes), bench.targets, bench.tasks_per_batch):
+            for batch in curve_batches(index, max(sizes), bench.targets, bench.tasks_per_batch,
+                                       bench.eval_draws):
                 batch = batch.to(device)
                 dim = batch.target_y.shape[-1]
                 for k, pred in zip(sizes, predict_context_sizes(method, batch, sizes), strict=True):

@@ -246,17 +246,21 @@ def eval_batches(index: TaskIndex, k: int, targets: int, tasks_per_batch: int,
             ).to_batch()
 
 
-def curve_batches(index: TaskIndex, largest: int, targets: int, tasks_per_batch: int) -> Iterator[Batch]:
-    """The fixed episodes of the error against context size: every task once, with ``largest``
-    contexts and ``targets`` targets drawn from its own stream (apart from `eval_batches`). A size K
-    takes the first K contexts, so the contexts are nested and every K is scored on the same targets."""
-    for first in range(0, len(index), tasks_per_batch):
-        group = range(first, min(first + tasks_per_batch, len(index)))
-        rows = np.concatenate([
-            index.pick([task], largest, targets, np.random.default_rng(
-                np.random.SeedSequence(EVAL_SEED, spawn_key=(task, CURVE_STREAM))))
-            for task in group])
-        yield index.load(rows, largest).to_batch()
+def curve_batches(index: TaskIndex, largest: int, targets: int, tasks_per_batch: int,
+                  draws: int = 1) -> Iterator[Batch]:
+    """The fixed episodes of the error against context size: every task ``draws`` times, each with
+    ``largest`` contexts and ``targets`` targets drawn from its own stream (apart from `eval_batches`).
+    A size K takes the first K contexts, so the contexts are nested and every K is scored on the same
+    targets."""
+    for draw in range(draws):
+        key = (CURVE_STREAM,) if draw == 0 else (CURVE_STREAM, draw)  # draw 0: the one-draw protocol's
+        for first in range(0, len(index), tasks_per_batch):
+            group = range(first, min(first + tasks_per_batch, len(index)))
+            rows = np.concatenate([
+                index.pick([task], largest, targets,
+                           np.random.default_rng(np.random.SeedSequence(EVAL_SEED, spawn_key=(task, *key))))
+                for task in group])
+            yield index.load(rows, largest).to_batch()
 
 
 def quaternion_product(a: np.ndarray, b: np.ndarray) -> np.ndarray:

@@ -31,8 +31,9 @@ class BenchmarkDataset:
     context_range: tuple[int, int] = (2, 15)  # K is drawn from this range per training batch
     eval_context: int = 10  # K of the fixed evaluation episodes
     targets: int = 15  # target samples per task
-    # regression: the independent draws of contexts and targets each test task is scored on, so that a
-    # split of few tasks (ShapeNet1D's test_cc has 6) is not read off one draw; validation scores one
+    # regression: the independent draws of contexts and targets each test task is scored on (in the
+    # tests and the context-size curve), so that a split of few tasks (ShapeNet1D's test_cc has 6) is
+    # not read off one draw; validation (model selection) scores one
     eval_draws: int = 1
     tasks_per_batch: int = 10
     seed: int = 0  # the dataset seed behind the pinned fingerprints

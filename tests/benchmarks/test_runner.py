@@ -192,7 +192,9 @@ def test_the_context_size_curve_scores_nested_contexts_on_fixed_targets(tmp_path
     bench = DATASETS.get("toy")
     index = TaskIndex(ensure_dataset(bench, "tiny", log=lambda m: None), "test_cc", ["image"], "centre")
     assert curve["metric"] == "pixel_err" and curve["x"] == list(range(1, index.max_context(25) + 1))
-    batches = list(curve_batches(index, max(curve["x"]), bench.targets, bench.tasks_per_batch))
+    batches = list(curve_batches(index, max(curve["x"]), bench.targets, bench.tasks_per_batch,
+                                 bench.eval_draws))
+    assert len(batches) == 2  # toy: 2 draws of one batch of 4 tasks
     for i, k in enumerate(curve["x"]):  # context-mean predicts the mean of the first k context labels
         errors = [np.linalg.norm(b.target_y.numpy() - b.context_y[:, :k].numpy().mean(1, keepdims=True),
                                  axis=-1) for b in batches]
