@@ -220,12 +220,11 @@ def train_loader(episodes: TrainEpisodes, workers: int = 0) -> torch.utils.data.
     )
 
 
-def eval_rng(task: int, draw: int = 0) -> np.random.Generator:
-    """The stream of task ``task``'s evaluation draw ``draw``; draw 0 is the one every record before
-    several draws (2026-12-18) was scored on."""
-    if draw == 0:
-        return step_rng(EVAL_SEED, task)
-    return np.random.default_rng(np.random.SeedSequence(EVAL_SEED, spawn_key=(task, DRAW_STREAM, draw)))
+def eval_rng(task: int, stream: tuple[int, ...] = ()) -> np.random.Generator:
+    """Task ``task``'s evaluation stream: ``()`` its first test draw (the one draw every record
+    before several draws, 2026-12-18, was scored on), ``(DRAW_STREAM, d)`` its test draw d > 0,
+    ``(CURVE_STREAM,)`` and ``(CURVE_STREAM, d)`` the context-size curve's draws."""
+    return np.random.default_rng(np.random.SeedSequence(EVAL_SEED, spawn_key=(task, *stream)))
 
 
 def eval_batches(index: TaskIndex, k: int, targets: int, tasks_per_batch: int,
@@ -237,7 +236,8 @@ def eval_batches(index: TaskIndex, k: int, targets: int, tasks_per_batch: int,
     for draw in range(draws):
         for first in range(0, len(index), tasks_per_batch):
             group = range(first, min(first + tasks_per_batch, len(index)))
-            parts = [index.episode([task], k, targets, eval_rng(task, draw)) for task in group]
+            stream = (DRAW_STREAM, draw) if draw else ()
+            parts = [index.episode([task], k, targets, eval_rng(task, stream)) for task in group]
             yield Episode(
                 *(
                     np.concatenate([getattr(p, f) for p in parts])
@@ -253,13 +253,11 @@ def curve_batches(index: TaskIndex, largest: int, targets: int, tasks_per_batch:
     A size K takes the first K contexts, so the contexts are nested and every K is scored on the same
     targets."""
     for draw in range(draws):
-        key = (CURVE_STREAM,) if draw == 0 else (CURVE_STREAM, draw)  # draw 0: the one-draw protocol's
+        stream = (CURVE_STREAM, draw) if draw else (CURVE_STREAM,)
         for first in range(0, len(index), tasks_per_batch):
             group = range(first, min(first + tasks_per_batch, len(index)))
-            rows = np.concatenate([
-                index.pick([task], largest, targets,
-                           np.random.default_rng(np.random.SeedSequence(EVAL_SEED, spawn_key=(task, *key))))
-                for task in group])
+            rows = np.concatenate([index.pick([task], largest, targets, eval_rng(task, stream))
+                                   for task in group])
             yield index.load(rows, largest).to_batch()
 
 

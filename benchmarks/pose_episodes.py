@@ -23,7 +23,7 @@ import numpy as np
 import torch
 
 from baselines.gaml.batch import PoseBatch
-from benchmarks.episodes import EVAL_SEED, pick_rows, step_rng
+from benchmarks.episodes import eval_rng, pick_rows, step_rng
 from generators import media
 from generators.dataset import Dataset
 from generators.errors import UsageError
@@ -235,7 +235,7 @@ def eval_pose_batches(
     for count, tasks in sorted(by_count.items()):
         for first in range(0, len(tasks), tasks_per_batch):
             group = tasks[first : first + tasks_per_batch]
-            parts = [index.batch([task], k, count - k, step_rng(EVAL_SEED, task))[0] for task in group]
+            parts = [index.batch([task], k, count - k, eval_rng(task))[0] for task in group]
             yield (
                 PoseBatch(
                     **{
