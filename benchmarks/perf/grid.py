@@ -82,8 +82,8 @@ def measure(dataset: str, method_name: str, overrides: dict, flags: tuple[str, .
     validation = time.perf_counter() - start
     tests = {s: index[s] for s in TEST_SPLITS if s in index}
     start = time.perf_counter()
-    for split in tests.values():
-        evaluate(method, bench, split, "cpu")
+    for split in tests.values():  # as the runner scores them: eval_draws draws of each task
+        evaluate(method, bench, split, "cpu", bench.eval_draws)
     context_curve(method, bench, tests, "cpu")
     cluster_tasks(method, bench, tests, "cpu")
     return {"step": step, "validation": validation, "final": time.perf_counter() - start}
