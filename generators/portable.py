@@ -64,7 +64,9 @@ def in_effect() -> bool:
                 and "AVX512F" in os.environ.get("NPY_DISABLE_CPU_FEATURES", "").split())
     from numpy.core._multiarray_umath import __cpu_features__
 
-    if any(on for name, on in __cpu_features__.items() if name.startswith("AVX512")):
+    # Only the dispatch targets count: NPY_DISABLE_CPU_FEATURES turns them off, while the single
+    # AVX-512 extensions (VL, BW, DQ, ...) stay reported as present on a CPU that has them.
+    if any(__cpu_features__.get(name) for name in NUMPY_DISABLED.split()):
         return False
     return os.environ.get("OPENBLAS_CORETYPE", "").lower() == OPENBLAS_KERNELS.lower()
 

@@ -28,7 +28,8 @@ def test_this_test_process_runs_the_common_kernels():
     assert portable.in_effect() and portable.warning() is None
     from numpy.core._multiarray_umath import __cpu_features__
 
-    assert not any(on for name, on in __cpu_features__.items() if name.startswith("AVX512"))
+    # The dispatch targets are off; single extensions (AVX512VL, ...) stay reported where the CPU has them.
+    assert not any(__cpu_features__.get(name) for name in portable.NUMPY_DISABLED.split())
     blas = [i for i in threadpoolctl.threadpool_info() if i["internal_api"] == "openblas"]
     assert blas and all(i["architecture"] == portable.OPENBLAS_KERNELS for i in blas)
     assert np.ones((3, 3)) @ np.ones(3) @ np.ones(3) == 9.0
