@@ -85,10 +85,10 @@ def _hparams(pairs: list[str] | None) -> dict:
 
 
 def cmd_run(args: argparse.Namespace) -> int:
-    from benchmarks import augmentations
     from benchmarks.progress import TrainProgress
     from benchmarks.registry import DATASETS, METHODS, methods_for
-    from benchmarks.runner import Interrupted, RunConfig, run
+    from benchmarks.runner import Interrupted, RunConfig, prepare, run
+    from benchmarks.task import STUDY_FLAGS
 
     entry = METHODS.get(args.method)
     datasets = (
@@ -97,37 +97,25 @@ def cmd_run(args: argparse.Namespace) -> int:
     )
     if not datasets:
         raise UsageError(f"no benchmark dataset is registered for {args.method!r}")
-    flags = {f: getattr(args, f) for f in augmentations.FLAGS}
+    flags = {f: getattr(args, f) for f in STUDY_FLAGS}
     hparams, seeds = _hparams(args.hparam), _seeds(args.seeds)
-    for dataset in datasets:  # every usage error before the first run starts
-        DATASETS.get(dataset)
-        augmentations.check(dataset, flags)
-    for dataset in datasets:
-        for seed in seeds:
-            cfg = RunConfig(
-                args.method,
-                dataset,
-                args.preset,
-                seed,
-                args.steps,
-                args.eval_every,
-                args.device,
-                args.workers,
-                args.out,
-                hparams,
-                **flags,
-                eval_dataset=args.eval_dataset,
-                threads=args.threads,
-            )
-            progress = TrainProgress(f"{args.method} {dataset} seed {seed}", quiet=args.quiet)
-            try:
-                path = run(
-                    cfg, resume=args.resume, log=lambda m: print(m, file=sys.stderr), progress=progress
-                )
-            except Interrupted as exc:
-                print(f"mvbench: {exc}", file=sys.stderr)
-                return 130
-            print(f"wrote {path}")
+    configs = [
+        RunConfig(args.method, dataset, args.preset, seed, args.steps, args.eval_every, args.device,
+                  args.workers, args.out, hparams, **flags, eval_dataset=args.eval_dataset,
+                  threads=args.threads)
+        for dataset in datasets
+        for seed in seeds
+    ]
+    for cfg in configs:  # every usage error before the first run starts
+        prepare(cfg)
+    for cfg in configs:
+        progress = TrainProgress(f"{args.method} {cfg.dataset} seed {cfg.seed}", quiet=args.quiet)
+        try:
+            path = run(cfg, resume=args.resume, log=lambda m: print(m, file=sys.stderr), progress=progress)
+        except Interrupted as exc:
+            print(f"mvbench: {exc}", file=sys.stderr)
+            return 130
+        print(f"wrote {path}")
     return 0
 
 
@@ -178,10 +166,10 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--method", required=True)
     p.add_argument("--dataset", help="a benchmark dataset (default: the method's default ones, else "
                    "every one it is registered for)")
-    p.add_argument("--threads", type=int, help="torch CPU threads (default: 1 for the 6D-pose benchmarks, "
+    p.add_argument("--threads", type=int, help="torch CPU threads (default: the task kind's: 1 for 6D pose, "
                    "whose many small operations run faster on one; else torch's default)")
-    p.add_argument("--eval-dataset", help="6D pose: evaluate the test splits of this benchmark dataset "
-                   "instead (e.g. --dataset mcms-pbr --eval-dataset mcms-occlusion)")
+    p.add_argument("--eval-dataset", help="evaluate the test splits of this benchmark dataset of the same "
+                   "kind instead (e.g. --dataset mcms-pbr --eval-dataset mcms-occlusion)")
     p.add_argument("--preset", default="tiny", choices=("tiny", "small", "paper"))
     p.add_argument("--seeds", default="0", help="comma-separated seeds (default: 0)")
     p.add_argument("--steps", type=int, help="training steps (default: the method's)")

@@ -37,10 +37,8 @@ class BenchmarkDataset:
     eval_draws: int = 1
     tasks_per_batch: int = 10
     seed: int = 0  # the dataset seed behind the pinned fingerprints
-    kind: str = "regression"  # regression (image -> label, `benchmarks.episodes`) | pose (`pose_episodes`)
-    points: int = 256  # pose: seed points sampled per image
-    input_size: tuple[int, int] | None = None  # pose: (W, H) the RGB input is resized to (None: as stored)
-    images_per_task: int = 12  # pose: images drawn per object in a training batch (thesis: 12)
+    kind: str = "regression"  # a name in benchmarks.task.TASKS: regression | pose
+    options: dict[str, Any] = field(default_factory=dict)  # the kind's own entries (e.g. PoseOptions)
     # breaks ties of the headline in model selection on val_ic (pose: ADD(-S)-0.1d is 0 for every
     # checkpoint until rotations are learnt, and the first would win every tie)
     tiebreak: str | None = None
@@ -51,6 +49,7 @@ class MethodEntry:
     name: str
     ref: str  # "module:Class", a baselines.api.Method subclass
     datasets: tuple[str, ...]  # the benchmark datasets it is run on
+    kinds: tuple[str, ...] = ()  # and every benchmark dataset of these task kinds
     defaults: dict[str, dict[str, Any]] = field(default_factory=dict)  # dataset -> hyperparameters
     smoke: dict[str, Any] = field(default_factory=dict)  # hyperparameters of the few-step test
     steps: int = 1000  # default training steps
@@ -114,15 +113,14 @@ for _variant, _config in (("occlusion", {"occlusion": 0.2}), ("pbr", {"variant":
         f"mcms-{_variant}", "mcms", inputs=("image", "depth"), label="R", label_kind="vector",
         metrics=POSE_METRICS, headline="add_or_add_s_acc_0.1", tiebreak="add_or_add_s", config=_config,
         kind="pose",
-        context_range=(2, 8), eval_context=4, tasks_per_batch=4, input_size=(128, 96),
+        context_range=(2, 8), eval_context=4, tasks_per_batch=4, options={"input_size": (128, 96)},
         fingerprints={"tiny": _MCMS_TINY[_variant], **_MCMS_SMALL.get(_variant, {})}))
-# Letters, Bottles and the object-discovery sets register here as their recipes land.
 METHODS.register("context-mean", MethodEntry(
-    "context-mean", "baselines.context_mean:ContextMean", datasets=("*",), steps=1))
+    "context-mean", "baselines.context_mean:ContextMean", datasets=(), kinds=("regression",), steps=1))
 IMAGE_REGRESSION = ("distractor", "shapenet1d", "shapenet2d", "pascal1d")
 # Distractor's target is a position: its encoders keep the whole 8 x 8 map of a 128 px image (pool=8)
 # where the pose sets average it to 2 x 2, which cannot see an object move within a quarter of the
-# image (tests/baselines/test_encoders.py). Records before 2026-12-18 (session 6) used 2 there.
+# image (tests/baselines/test_encoders.py).
 METHODS.register("cnp", MethodEntry(
     "cnp", "baselines.cnp:CNP", datasets=IMAGE_REGRESSION,
     defaults={"distractor": {"label_scale": "image", "pool": 8},  # pixels -> [0, 1]
@@ -159,9 +157,10 @@ for _name, _ref, _extra in (("gaml", "baselines.gaml.method:GAML", {}),
 
 
 def methods_for(dataset: str) -> list[str]:
-    """The methods registered for ``dataset``; "*" stands for every regression dataset."""
-    names = {dataset} | ({"*"} if DATASETS.get(dataset).kind == "regression" else set())
-    return [m for m in METHODS.names() if names & set(METHODS.get(m).datasets)]
+    """The methods registered for ``dataset``, by name or by its task kind."""
+    kind = DATASETS.get(dataset).kind
+    return [m for m in METHODS.names()
+            if dataset in METHODS.get(m).datasets or kind in METHODS.get(m).kinds]
 
 
 def pinned_fingerprints() -> dict[tuple[str, str], str]:

@@ -6,10 +6,10 @@ continues from ``last.pt`` and, because every training batch is a function of (s
 torch RNG state is saved, ends with the same result as an uninterrupted run on the CPU; resuming a
 run whose record exists returns at once. Test splits are never used for selection.
 
-The augmentation flags (``da``, ``ta``, ``mr``, ``dr``; `benchmarks.augmentations`) change the
-training batches or the method's hyperparameters only. After the test metrics, the record gets the
-error against context size and, for methods with task representations, their clustering by
-category (`benchmarks.analyses`).
+The runner knows the `benchmarks.task.Task` protocol and never a task kind: the dataset's kind
+names its `Task` class in `benchmarks.task.TASKS`, which checks the study flags (``--da``, ``--ta``,
+``--mr``, ``--dr``), builds the training batches, evaluates the splits and adds its analyses to the
+record.
 """
 
 from __future__ import annotations
@@ -28,20 +28,18 @@ from typing import Any
 import torch
 
 from baselines.api import Method
-from benchmarks import augmentations, environment
-from benchmarks.episodes import train_loader
+from benchmarks import environment
 from benchmarks.labels import run_label
-from benchmarks.pose_task import PoseTask
-from benchmarks.registry import DATASETS, METHODS, BenchmarkDataset, methods_for
-from benchmarks.regression_task import EVAL_SPLITS, TEST_SPLITS, RegressionTask, evaluate, score
+from benchmarks.registry import DATASETS, METHODS, BenchmarkDataset, MethodEntry, methods_for
+from benchmarks.sampling import train_loader
+from benchmarks.task import STUDY_FLAGS, TASKS, Plan, Task
 from generators import portable
 from generators.dataset import Dataset, open_dataset
 from generators.errors import UsageError
 from generators.registry import resolve
 from leaderboard.records import SCHEMA_VERSION, RecordError, ResultRecord, load_record, write_record
 
-__all__ = ["EVAL_SPLITS", "TEST_SPLITS", "Interrupted", "RunConfig", "ensure_dataset", "evaluate", "run",
-           "score"]
+__all__ = ["Interrupted", "Prepared", "RunConfig", "ensure_dataset", "prepare", "run"]
 
 
 class Interrupted(Exception):
@@ -64,11 +62,11 @@ class RunConfig:
     ta: bool = False  # task augmentation
     mr: bool = False  # meta-regularisation (the dataset's beta)
     dr: bool = False  # domain randomisation
-    eval_dataset: str | None = None  # 6D pose: test on another benchmark dataset's test splits
-    threads: int | None = None  # torch CPU threads; default 1 for pose (small ops: faster), else torch's
+    eval_dataset: str | None = None  # test on another benchmark dataset's test splits (same kind)
+    threads: int | None = None  # torch CPU threads; default: the task kind's (`Task.default_threads`)
 
     def flags(self) -> dict[str, bool]:
-        return {f: bool(getattr(self, f)) for f in augmentations.FLAGS}
+        return {f: bool(getattr(self, f)) for f in STUDY_FLAGS}
 
     def run_dir(self) -> Path:
         """``out/<method>[,key=value...][+flag...]/<dataset>-<preset>``: variants never share files."""
@@ -145,8 +143,23 @@ def _save(path: Path, obj: dict[str, Any]) -> None:
     os.replace(tmp, path)
 
 
-def run(cfg: RunConfig, resume: bool = False, log=print, progress=None) -> Path:
-    """Train, select, evaluate and write the result record; returns the record's path."""
+@dataclass(frozen=True)
+class Prepared:
+    """A run's configuration resolved and checked, before any data is read."""
+
+    bench: BenchmarkDataset
+    entry: MethodEntry
+    method_class: type[Method]
+    task_class: type[Task]
+    plan: Plan
+    steps: int
+    eval_every: int
+    threads: int | None
+    eval_bench: BenchmarkDataset | None
+
+
+def prepare(cfg: RunConfig) -> Prepared:
+    """Every usage error of ``cfg`` that needs no data (`mvbench run` checks all its runs first)."""
     bench = DATASETS.get(cfg.dataset)
     entry = METHODS.get(cfg.method)
     if cfg.method not in methods_for(cfg.dataset):
@@ -154,13 +167,26 @@ def run(cfg: RunConfig, resume: bool = False, log=print, progress=None) -> Path:
     steps = entry.preset_steps.get(cfg.preset, entry.steps) if cfg.steps is None else cfg.steps
     if steps < 1:
         raise UsageError(f"--steps must be at least 1, got {steps}")
-    eval_every = cfg.eval_every or max(1, steps // 10)
-    device = environment.resolve_device(cfg.device)
-    threads = cfg.threads if cfg.threads is not None else (1 if bench.kind == "pose" else None)
+    task_class = TASKS.get(bench.kind)
+    threads = cfg.threads if cfg.threads is not None else task_class.default_threads
     if threads is not None and threads < 1:
         raise UsageError(f"--threads must be at least 1, got {threads}")
-    with _torch_threads(threads):
-        return _run(cfg, bench, entry, steps, eval_every, device, resume, log, progress)
+    method_class = resolve(entry.ref)
+    plan = task_class.plan(bench, cfg.flags(), steps, method_class.defaults, cfg.hparams)
+    eval_bench = DATASETS.get(cfg.eval_dataset) if cfg.eval_dataset else None
+    if eval_bench is not None and eval_bench.kind != bench.kind:
+        raise UsageError(f"--eval-dataset {cfg.eval_dataset} is a {eval_bench.kind} dataset; a run on "
+                         f"{cfg.dataset} evaluates on another {bench.kind} dataset")
+    eval_every = cfg.eval_every or max(1, steps // 10)
+    return Prepared(bench, entry, method_class, task_class, plan, steps, eval_every, threads, eval_bench)
+
+
+def run(cfg: RunConfig, resume: bool = False, log=print, progress=None) -> Path:
+    """Train, select, evaluate and write the result record; returns the record's path."""
+    prepared = prepare(cfg)
+    device = environment.resolve_device(cfg.device)
+    with _torch_threads(prepared.threads):
+        return _run(cfg, prepared, device, resume, log, progress)
 
 
 def _plain(value: Any) -> Any:
@@ -191,25 +217,14 @@ def _torch_threads(threads: int | None) -> Iterator[None]:
         torch.set_num_threads(previous)
 
 
-def _run(cfg: RunConfig, bench: BenchmarkDataset, entry, steps: int, eval_every: int, device: str,
-         resume: bool, log, progress) -> Path:
+def _run(cfg: RunConfig, prepared: Prepared, device: str, resume: bool, log, progress) -> Path:
+    bench, entry, method_class, plan = prepared.bench, prepared.entry, prepared.method_class, prepared.plan
+    steps, eval_every, eval_bench = prepared.steps, prepared.eval_every, prepared.eval_bench
     ckpt_dir = cfg.checkpoint_dir()
     if cfg.record_path().exists() and not resume:
         raise UsageError(f"{cfg.record_path()} exists; delete it or pass --resume")
-    method_class = resolve(entry.ref)
-    flags = cfg.flags()
-    if bench.kind == "pose":
-        augmentations.check(cfg.dataset, flags)  # none apply: any flag is a usage error
-        aug = augmentations.Plan(bench.inputs, (), {}, {})
-    else:
-        aug = augmentations.plan(cfg.dataset, bench.inputs, flags, cfg.seed, steps, method_class.defaults,
-                                 cfg.hparams)
-    eval_bench = DATASETS.get(cfg.eval_dataset) if cfg.eval_dataset else None
-    if eval_bench is not None and (bench.kind != "pose" or eval_bench.kind != "pose"):
-        raise UsageError("--eval-dataset takes a 6D-pose dataset, for a run on one (e.g. mcms-pbr -> "
-                         "mcms-occlusion)")
     defaults = {**method_class.defaults, **entry.defaults.get(cfg.dataset, {})}
-    hparams = {**entry.defaults.get(cfg.dataset, {}), **cfg.hparams, **aug.hparams}
+    hparams = {**entry.defaults.get(cfg.dataset, {}), **cfg.hparams, **plan.hparams}
     every_hparam = _plain({**method_class.defaults, **hparams})  # what the record and checkpoint hold
     if cfg.record_path().exists():  # and resume: a finished run is done
         try:
@@ -225,10 +240,7 @@ def _run(cfg: RunConfig, bench: BenchmarkDataset, entry, steps: int, eval_every:
 
     dataset = ensure_dataset(bench, cfg.preset, log)
     eval_data = ensure_dataset(eval_bench, cfg.preset, log) if eval_bench is not None else None
-    if bench.kind == "pose":
-        task: PoseTask | RegressionTask = PoseTask(bench, dataset, eval_data)
-    else:
-        task = RegressionTask(bench, dataset, aug)
+    task: Task = prepared.task_class(bench, dataset, plan, eval_bench, eval_data)
     log(f"{dataset.card.name}: " + ", ".join(f"{s} {dataset.num_rows(s)}" for s in dataset.splits)
         + " samples")
     spec = task.spec
@@ -295,12 +307,12 @@ def _run(cfg: RunConfig, bench: BenchmarkDataset, entry, steps: int, eval_every:
     method.load_state_dict(torch.load(best, weights_only=True)["method"])
     eval_start = time.perf_counter()
     metrics = {s: task.evaluate(method, s, device) for s in task.eval_splits}
-    extras = task.extras(method, device)
+    extras, extra_info = task.analyses(method, device)
     if state["validation"]:
         steps_at, scores_at = zip(*state["validation"], strict=True)
         extras.setdefault("curves", {})["validation"] = {
             "metric": bench.headline, "x": list(steps_at), "splits": {"val_ic": list(scores_at)}}
-    metric_info = task.metric_info() | task.extra_metric_info(extras)
+    metric_info = task.metric_info() | extra_info
     if eval_data is not None:
         extras["eval_dataset"] = {"dataset": cfg.eval_dataset, "fingerprint": eval_data.card.fingerprint}
     flags_on = [f for f, on in cfg.flags().items() if on]
@@ -312,7 +324,7 @@ def _run(cfg: RunConfig, bench: BenchmarkDataset, entry, steps: int, eval_every:
         "preset": cfg.preset, "fingerprint": dataset.card.fingerprint,
         "seed": cfg.seed, "config": {**method.hparams, "steps": steps, "eval_every": eval_every,
                                      "best_step": state["best_step"], "threads": torch.get_num_threads(),
-                                     **aug.config, **task.record_config},
+                                     **plan.config, **task.record_config},
         "steps": steps, "metrics": metrics, "headline": bench.headline, "metric_info": metric_info,
         "train_seconds": round(state["train_seconds"], 3),
         "eval_seconds": round(time.perf_counter() - eval_start, 3),

@@ -24,12 +24,12 @@ from pathlib import Path
 import numpy as np
 import torch
 
-from baselines.api import TaskSpec
-from baselines.gaml.batch import KEYPOINTS
+from baselines.api import KEYPOINTS, TaskSpec
 from baselines.gaml.losses import offset_errors, per_image_mean
 from baselines.gaml.pose import pose_from_offsets
-from benchmarks.pose_episodes import PoseIndex, eval_pose_batches
-from benchmarks.pose_eval import per_image_errors
+from benchmarks.pose.episodes import PoseIndex, eval_pose_batches
+from benchmarks.pose.evaluate import per_image_errors
+from benchmarks.pose.task import PoseOptions
 from benchmarks.registry import DATASETS, METHODS
 from benchmarks.runner import ensure_dataset
 from generators.registry import resolve
@@ -43,13 +43,14 @@ def diagnose(record_path: Path, split: str) -> dict[str, object]:
     bench = DATASETS.get(record.dataset)
     method_class = resolve(METHODS.get(record.method).ref)
     hparams = {k: v for k, v in record.config.items() if k not in RUN_KEYS and k in method_class.defaults}
-    w, h = bench.input_size
+    options = PoseOptions.of(bench)
+    w, h = options.input_size
     method = method_class(TaskSpec((3, h, w), 12, "vector"), hparams, record.seed)
     best = record_path.with_suffix(".ckpt") / "best.pt"
     method.load_state_dict(torch.load(best, weights_only=True)["method"])
     data = ensure_dataset(DATASETS.get(record.eval_dataset["dataset"]) if record.eval_dataset else bench,
                           record.preset, log=lambda m: None)
-    index = PoseIndex(data, split, bench.points, size=bench.input_size)
+    index = PoseIndex(data, split, options.points, size=options.input_size)
     counts = np.zeros(3)  # true positives, predicted, true
     offset_error, zero_error, zero_l1, translation = [], [], [], []
     scores: dict[str, list[np.ndarray]] = {k: [] for k in ("run", "true seg", "true offsets", "both true")}

@@ -20,7 +20,7 @@ from __future__ import annotations
 import torch
 from torch import nn
 
-from baselines.gaml.batch import KEYPOINTS
+from baselines.api import KEYPOINTS
 from baselines.gaml.layers import JoinedLinear, mlp
 
 

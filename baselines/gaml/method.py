@@ -31,8 +31,7 @@ from typing import Any, ClassVar
 
 import torch
 
-from baselines.api import Method, TaskSpec
-from baselines.gaml.batch import KEYPOINTS, PoseBatch
+from baselines.api import KEYPOINTS, Method, PoseBatch, TaskSpec
 from baselines.gaml.losses import focal_loss, offset_errors, offset_l1, per_image_mean
 from baselines.gaml.network import DECODERS, PoseNetwork
 from baselines.gaml.pose import pose_from_offsets

@@ -19,7 +19,8 @@ from benchmarks.perf import Figure
 def run(quick: bool = False) -> list[Figure]:
     import datasets
 
-    from benchmarks.episodes import TaskIndex, TrainEpisodes
+    from benchmarks.regression.episodes import TrainEpisodes
+    from benchmarks.task_index import TaskIndex
     from generators.dataset import open_dataset
     from generators.framework import make_dataset
 

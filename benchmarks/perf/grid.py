@@ -47,45 +47,34 @@ def calibration() -> float:
 
 def measure(dataset: str, method_name: str, overrides: dict, flags: tuple[str, ...], preset: str,
             steps: int) -> dict[str, float]:
-    """Seconds per training step, per validation pass and for the final evaluation of one config."""
-    from baselines.api import TaskSpec
-    from benchmarks import augmentations
-    from benchmarks.analyses import cluster_tasks, context_curve
-    from benchmarks.episodes import TaskIndex, TrainEpisodes, train_loader
-    from benchmarks.registry import DATASETS, METHODS
-    from benchmarks.runner import EVAL_SPLITS, TEST_SPLITS, ensure_dataset, evaluate
-    from generators.registry import resolve
+    """Seconds per training step, per validation pass and for the final evaluation of one config,
+    through the task kind's own episodes, evaluation and analyses (as `mvbench run`)."""
+    from benchmarks.runner import RunConfig, ensure_dataset, prepare
+    from benchmarks.task import TEST_SPLITS
 
-    bench, entry = DATASETS.get(dataset), METHODS.get(method_name)
-    cls = resolve(entry.ref)
-    on = {f: f in flags for f in augmentations.FLAGS}
-    plan = augmentations.plan(dataset, bench.inputs, on, 0, 3000, cls.defaults, overrides)
+    cfg = RunConfig(method_name, dataset, preset, steps=3000, hparams=overrides, **dict.fromkeys(flags, True))
+    prepared = prepare(cfg)
+    bench = prepared.bench
     data = ensure_dataset(bench, preset, log=lambda m: None)
-    index = {s: TaskIndex(data, s, bench.inputs, bench.label, bench.task_key)
-             for s in EVAL_SPLITS if s in data.splits}
-    index["train"] = TaskIndex(data, "train", plan.train_inputs, bench.label, bench.task_key)
-    sample = index["val_ic"].images(index["val_ic"].tasks[0][:1])[0]
-    spec = TaskSpec(tuple(sample.shape), index["train"].labels.shape[1], bench.label_kind, bench.label_period)
+    task = prepared.task_class(bench, data, prepared.plan)
     torch.manual_seed(0)
-    method = cls(spec, {**entry.defaults.get(dataset, {}), **overrides, **plan.hparams}, 0, "cpu")
-    episodes = TrainEpisodes(index["train"], 0, steps + WARM_UP, bench.tasks_per_batch, bench.context_range,
-                             bench.targets, hooks=plan.hooks)
-    batches = iter(train_loader(episodes))
-    for _ in range(WARM_UP):  # the decode cache and the first DR bank
-        method.train_step(next(batches))
+    hparams = {**prepared.entry.defaults.get(dataset, {}), **overrides, **prepared.plan.hparams}
+    method = prepared.method_class(task.spec, hparams, 0, "cpu")
+    episodes = task.train_episodes(0, steps + WARM_UP, 0)
+    for i in range(WARM_UP):  # the decode cache and the first DR bank
+        method.train_step(episodes[i])
     start = time.perf_counter()
-    for _ in range(steps):
-        method.train_step(next(batches))
+    for i in range(WARM_UP, WARM_UP + steps):
+        method.train_step(episodes[i])
     step = (time.perf_counter() - start) / steps
     start = time.perf_counter()
-    evaluate(method, bench, index["val_ic"], "cpu")
+    task.evaluate(method, "val_ic", "cpu")
     validation = time.perf_counter() - start
-    tests = {s: index[s] for s in TEST_SPLITS if s in index}
     start = time.perf_counter()
-    for split in tests.values():  # as the runner scores them: eval_draws draws of each task
-        evaluate(method, bench, split, "cpu", bench.eval_draws)
-    context_curve(method, bench, tests, "cpu")
-    cluster_tasks(method, bench, tests, "cpu")
+    for split in task.eval_splits:  # as the runner scores them
+        if split in TEST_SPLITS:
+            task.evaluate(method, split, "cpu")
+    task.analyses(method, "cpu")
     return {"step": step, "validation": validation, "final": time.perf_counter() - start}
 
 

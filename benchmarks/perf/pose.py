@@ -17,15 +17,16 @@ from benchmarks.perf import Figure
 
 
 def run(quick: bool = False) -> list[Figure]:
-    from benchmarks.pose_episodes import eval_pose_batches
-    from benchmarks.pose_task import PoseTask
+    from benchmarks.pose.episodes import eval_pose_batches
+    from benchmarks.pose.task import PoseOptions, PoseTask
     from benchmarks.registry import DATASETS, METHODS
     from benchmarks.runner import ensure_dataset
+    from benchmarks.task import Plan
     from generators.registry import resolve
 
-    torch.set_num_threads(1)  # as `mvbench run` does for the pose benchmarks
+    torch.set_num_threads(PoseTask.default_threads)  # as `mvbench run` does
     bench = DATASETS.get("mcms-occlusion")
-    task = PoseTask(bench, ensure_dataset(bench, "tiny", log=lambda m: None))
+    task = PoseTask(bench, ensure_dataset(bench, "tiny", log=lambda m: None), Plan())
     steps = 3 if quick else 12
     out = []
     for name in ("gaml", "vanilla-ml", "ffb6d-lite"):
@@ -39,7 +40,7 @@ def run(quick: bool = False) -> list[Figure]:
         seconds = time.perf_counter() - start
         size = f"{task.spec.input_shape[2]}x{task.spec.input_shape[1]}"
         threads = torch.get_num_threads()
-        case = (f"{name} on mcms-occlusion tiny ({bench.points} points, {size}, "
+        case = (f"{name} on mcms-occlusion tiny ({PoseOptions.of(bench).points} points, {size}, "
                 f"hidden {method.hparams['hidden']}, {threads} threads)")
         out.append(Figure(case, "training", steps * bench.tasks_per_batch / seconds, "tasks/s"))
         batch, _ = next(eval_pose_batches(task.indexes["test_cc"], 4, 1))

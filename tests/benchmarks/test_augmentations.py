@@ -7,15 +7,12 @@ import numpy as np
 import pytest
 import torch
 
-from benchmarks import augmentations
-from benchmarks.augmentations import (
-    AUGMENTATIONS,
-    DataAugmentationHook,
-    azimuth_elevation_axes,
-    check,
-    dr_every,
-)
-from benchmarks.episodes import DomainRandomization, Episode, TaskAugmentation
+from benchmarks.registry import DATASETS
+from benchmarks.regression import augmentations
+from benchmarks.regression.augmentations import AUGMENTATIONS, check, dr_every
+from benchmarks.regression.episodes import Episode
+from benchmarks.regression.hooks import DataAugmentationHook, DomainRandomization, TaskAugmentation
+from benchmarks.task import STUDY_FLAGS
 from generators.datasets import turntable
 from generators.errors import UsageError
 from tests.baselines.test_augment import blob_centre, blobs
@@ -28,11 +25,20 @@ def _episode(context_y, target_y, image=(1, 4, 4)):
                    np.zeros((b, t, *image), np.float32), target_y.astype(np.float32))
 
 
+def _conventions(dataset: str) -> dict:
+    """The card's conventions of the dataset's label, as its recipe writes them."""
+    from generators.cli_support import recipe_class
+
+    bench = DATASETS.get(dataset)
+    recipe = recipe_class(bench.recipe)()
+    return recipe.label_conventions(recipe.Config.preset("tiny", **bench.config)).get(bench.label, {})
+
+
 def _offsets(dataset, y, tasks=400, samples=3, seed=0):
     """Per-task offsets TA adds to labels all equal to ``y`` (context and target must agree)."""
     labels = np.full((tasks, samples, len(y)), y, np.float32)
     ep = _episode(labels[:, :2], labels[:, 2:])
-    AUGMENTATIONS[dataset].ta()(ep, np.random.default_rng(seed), 0)
+    AUGMENTATIONS[dataset].ta(_conventions(dataset))(ep, np.random.default_rng(seed), 0)
     both = np.concatenate([ep.context_y, ep.target_y], 1)
     assert np.all(both == both[:, :1])  # one offset per task, context and target alike
     return both[:, 0] - np.asarray(y, np.float32)
@@ -71,7 +77,7 @@ def test_shapenet2d_offsets_are_the_recipes_own_azimuth_and_elevation_noise():
     angles = np.stack([rng.uniform(0, np.pi, (6, 4)), rng.uniform(0, np.radians(30), (6, 4))], -1)
     q = np.array([[label(a, e) for a, e in task] for task in angles])
     ep = _episode(q[:, :2], q[:, 2:])
-    AUGMENTATIONS["shapenet2d"].ta()(ep, np.random.default_rng(1), 0)
+    AUGMENTATIONS["shapenet2d"].ta(_conventions("shapenet2d"))(ep, np.random.default_rng(1), 0)
     out = np.concatenate([ep.context_y, ep.target_y], 1)
     found = set()
     for task in range(6):
@@ -81,7 +87,8 @@ def test_shapenet2d_offsets_are_the_recipes_own_azimuth_and_elevation_noise():
         assert len(matches) == 1, matches  # one (azimuth, elevation) offset explains the whole task
         found.add(matches[0])
     assert len(found) > 1 and all(w >= 0 for w in out[..., 0].ravel())
-    pre, post = azimuth_elevation_axes()
+    axes = _conventions("shapenet2d")
+    pre, post = np.asarray(axes["elevation_axis"]), np.asarray(axes["azimuth_axis"])
     assert np.allclose(np.linalg.norm(pre), 1) and np.allclose(pre @ post, 0)
 
 
@@ -114,23 +121,26 @@ def test_flags_that_do_not_apply_are_usage_errors_naming_what_does():
         check("distractor", {"mr": True})
     with pytest.raises(UsageError, match="it has: none"):
         check("toy", {"da": True})
-    everything = dict.fromkeys(augmentations.FLAGS, True)
-    assert check("shapenet2d", everything).available() == list(augmentations.FLAGS)
+    everything = dict.fromkeys(STUDY_FLAGS, True)
+    assert check("shapenet2d", everything).available() == list(STUDY_FLAGS)
 
 
 def test_plan_orders_dr_da_ta_sets_mr_beta_and_reads_the_object_layers():
-    plan = augmentations.plan("shapenet2d", ("image",), dict.fromkeys(augmentations.FLAGS, True), seed=1,
-                              steps=5000, method_defaults={"mr_beta": 0.0}, overrides={})
-    assert [type(h).__name__ for h in plan.hooks] == ["DomainRandomization", "DataAugmentationHook",
-                                                      "RotationTaskAugmentation"]
-    assert plan.train_inputs == ("object_rgba",) and plan.hparams == {"mr_beta": 1e-7}
+    on = dict.fromkeys(STUDY_FLAGS, True)
+    plan = augmentations.plan("shapenet2d", on, steps=5000, method_defaults={"mr_beta": 0.0}, overrides={})
+    hooks = augmentations.hooks("shapenet2d", plan, seed=1, conventions=_conventions("shapenet2d"))
+    assert [type(h).__name__ for h in hooks] == ["DomainRandomization", "DataAugmentationHook",
+                                                 "RotationTaskAugmentation"]
+    assert augmentations.train_inputs("shapenet2d", ("image",), plan) == ("object_rgba",)
+    assert plan.hparams == {"mr_beta": 1e-7}
     assert plan.config == {"da": True, "ta": True, "mr": True, "dr": True, "dr_every": 20}
-    assert isinstance(plan.hooks[0], DomainRandomization) and plan.hooks[0].every == 20
-    off = augmentations.plan("pascal1d", ("image",), {}, 0, 10, {}, {})
-    assert off.hooks == () and off.hparams == {} and not any(off.config.values())
+    assert isinstance(hooks[0], DomainRandomization) and hooks[0].every == 20
+    off = augmentations.plan("pascal1d", {}, 10, {}, {})
+    assert augmentations.hooks("pascal1d", off, 0, {}) == ()
+    assert off.hparams == {} and not any(off.config.values())
     with pytest.raises(UsageError, match="not both"):
-        augmentations.plan("pascal1d", ("image",), {"mr": True}, 0, 10, {"mr_beta": 0.0}, {"mr_beta": 1e-3})
-    assert isinstance(AUGMENTATIONS["pascal1d"].ta(), TaskAugmentation)
+        augmentations.plan("pascal1d", {"mr": True}, 10, {"mr_beta": 0.0}, {"mr_beta": 1e-3})
+    assert isinstance(AUGMENTATIONS["pascal1d"].ta(_conventions("pascal1d")), TaskAugmentation)
 
 
 def test_dr_period_keeps_the_thesis_ratio_of_redraws_per_run():

@@ -2,14 +2,10 @@ import numpy as np
 import pytest
 import torch
 
-from benchmarks.episodes import (
-    Episode,
-    TaskAugmentation,
-    TaskIndex,
-    TrainEpisodes,
-    eval_batches,
-    train_loader,
-)
+from benchmarks.regression.episodes import Episode, TrainEpisodes, draw_episode, eval_batches
+from benchmarks.regression.hooks import TaskAugmentation
+from benchmarks.sampling import train_loader
+from benchmarks.task_index import TaskIndex
 from generators.dataset import open_dataset
 
 
@@ -22,7 +18,7 @@ def test_tasks_are_objects(index):
     assert len(index) == 8  # 4 categories x 2 training objects
     assert all(len(rows) == 3 for rows in index.tasks)
     assert index.labels.shape == (24, 2)
-    x = index.images(np.array([0, 1]))
+    x = index.inputs_of(np.array([0, 1]))
     assert x.shape == (2, 3, 32, 32) and x.dtype == np.float32 and 0 <= x.min() and x.max() <= 1
 
 
@@ -50,7 +46,7 @@ def test_dataloader_workers_give_the_same_batches(index):
 
 def test_context_and_target_rows_are_disjoint(index):
     rng = np.random.default_rng(0)
-    ep = index.episode([0, 1], k=2, t=1, rng=rng)
+    ep = draw_episode(index, [0, 1], k=2, t=1, rng=rng)
     for task in range(2):
         context = {tuple(v) for v in ep.context_y[task]}
         assert tuple(ep.target_y[task, 0]) not in context
@@ -92,15 +88,15 @@ def test_decode_cache_does_not_change_pixels(toy_dataset):
     cached = TaskIndex(ds, "train", ["image"], "centre")
     uncached = TaskIndex(ds, "train", ["image"], "centre", cache_bytes=0)
     rows = np.array([[0, 5, 5], [23, 1, 0]])
-    first = cached.images(rows)
-    assert np.array_equal(first, cached.images(rows)) and np.array_equal(first, uncached.images(rows))
+    first = cached.inputs_of(rows)
+    assert np.array_equal(first, cached.inputs_of(rows)) and np.array_equal(first, uncached.inputs_of(rows))
     assert uncached._cached_bytes == 0 and cached._cached_bytes > 0
     direct = ds.get("train", 5, ["image"])["image"].transpose(2, 0, 1) / 255.0
     assert np.allclose(first[0, 1], direct)
 
 
 def test_domain_randomisation_changes_a_rows_background_only_at_period_boundaries():
-    from benchmarks.episodes import DomainRandomization
+    from benchmarks.regression.hooks import DomainRandomization
 
     layer = np.zeros((1, 2, 4, 8, 8), np.float32)
     layer[..., :3, 2:6, 2:6] = 0.5  # an opaque grey square (straight alpha) on a transparent layer

@@ -7,9 +7,10 @@ import numpy as np
 import pytest
 import torch
 
-from benchmarks.episodes import TaskIndex, eval_batches
 from benchmarks.registry import DATASETS, METHODS, methods_for
+from benchmarks.regression.episodes import eval_batches
 from benchmarks.runner import Interrupted, RunConfig, ensure_dataset, run
+from benchmarks.task_index import TaskIndex
 from generators.errors import UsageError
 from tests.conftest import TOY_TINY_FINGERPRINT
 
@@ -183,7 +184,7 @@ def test_every_registered_pair_trains_and_evaluates(method, dataset, tmp_path, m
 
 
 def test_the_context_size_curve_scores_nested_contexts_on_fixed_targets(tmp_path, monkeypatch):
-    from benchmarks.episodes import curve_batches
+    from benchmarks.regression.episodes import curve_batches
 
     monkeypatch.setenv("MVSUITE_HOME", str(tmp_path / "home"))
     record = json.loads(run(RunConfig("context-mean", "toy", out=str(tmp_path / "runs")),

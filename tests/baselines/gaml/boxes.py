@@ -8,7 +8,7 @@ from __future__ import annotations
 
 import torch
 
-from baselines.gaml.batch import PoseBatch
+from baselines.api import PoseBatch
 
 CORNERS = torch.tensor([[x, y, z] for x in (-0.5, 0.5) for y in (-0.5, 0.5) for z in (-0.5, 0.5)])
 

@@ -7,7 +7,7 @@ from dataclasses import replace
 import pytest
 import torch
 
-from baselines.gaml.batch import PoseBatch
+from baselines.api import PoseBatch
 from baselines.gaml.method import GAML, FFB6DLite
 from tests.baselines.gaml.boxes import box_batch
 

@@ -1,4 +1,4 @@
-"""Pose episodes: seeded batches of 6D-pose tasks from an MCMS split, as `baselines.gaml.PoseBatch`.
+"""Pose episodes: seeded batches of 6D-pose tasks from an MCMS split, as `baselines.api.PoseBatch`.
 
 A task is one queried object (its images across scenes). For each image the index decodes RGB,
 depth and the modal mask, samples ``points`` seed pixels with valid depth (uniformly, the
@@ -7,7 +7,7 @@ back-projects them to camera-frame points; the labels are whether a point lies o
 object and its offsets to the object's 9 keypoints in the camera frame. The network input is the
 RGB image resized to ``size`` (the pixel index of a point is in that grid). Point sampling is
 seeded per (image, draw), so a training batch is a pure function of (seed, step) as in
-`benchmarks.episodes`, and evaluation episodes are fixed per task.
+`benchmarks.sampling`, and evaluation episodes are fixed per task.
 
 Model points for ADD are the rebuilt mesh's vertices (at most ``MODEL_POINTS``, a fixed
 subsample), with its diameter and symmetry.
@@ -22,8 +22,8 @@ import cv2
 import numpy as np
 import torch
 
-from baselines.gaml.batch import PoseBatch
-from benchmarks.episodes import eval_rng, pick_rows, step_rng
+from baselines.api import PoseBatch
+from benchmarks.sampling import eval_rng, pick_rows, step_rng
 from generators import media
 from generators.dataset import Dataset
 from generators.errors import UsageError

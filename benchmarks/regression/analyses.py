@@ -3,7 +3,7 @@
 - `context_curve`: the headline metric against the context size K = 1, ..., 25, beyond the 15 of
   training (thesis Fig. 3.2a-b). Each task has one fixed draw of contexts and targets; the context of
   size K is the first K of it, so every K is scored on the same targets (`episodes.curve_batches`);
-  methods with a ``predict_context_sizes`` (CNP, MAML adapting its head) encode each image once.
+  `Method.predict_context_sizes` (CNP and MAML adapting its head override it) encodes each image once.
   Sizes a split's smallest task cannot hold with one target left are dropped (the tiny presets
   stop at K = 1 or 2).
 - `cluster_tasks`: k-means on the task representations (`CNP.task_representation`) of every test
@@ -21,10 +21,11 @@ from typing import Any
 import numpy as np
 import torch
 
-from baselines.api import Batch, Method
-from benchmarks.episodes import TaskIndex, curve_batches, eval_batches
+from baselines.api import Method
 from benchmarks.metrics import HIGHER_IS_BETTER, METRICS
 from benchmarks.registry import BenchmarkDataset
+from benchmarks.regression.episodes import curve_batches, eval_batches
+from benchmarks.task_index import TaskIndex
 
 CONTEXT_SIZES = tuple(range(1, 26))
 CLUSTER_SCORES = {"cluster_ari": "ARI", "mutual_info": "MI", "silhouette": "SS",
@@ -35,16 +36,6 @@ KMEANS_RESTARTS = 10
 def _headline(bench: BenchmarkDataset, pred: list[np.ndarray], target: list[np.ndarray]) -> float:
     value = METRICS.get(bench.headline)(np.concatenate(pred), np.concatenate(target))
     return float(np.asarray(value, np.float64).mean())
-
-
-def predict_context_sizes(method: Method, batch: Batch, sizes: list[int]) -> list[torch.Tensor]:
-    """``method.predict`` on ``batch`` with its first K contexts, for each K: through the method's own
-    ``predict_context_sizes`` where it has one (which encodes each image once), else K by K."""
-    fast = getattr(method, "predict_context_sizes", None)
-    if fast is not None:
-        return fast(batch, sizes)
-    return [method.predict(Batch(batch.context_x[:, :k], batch.context_y[:, :k], batch.target_x,
-                                 batch.target_y)) for k in sizes]
 
 
 def context_curve(method: Method, bench: BenchmarkDataset, indexes: dict[str, TaskIndex],
@@ -64,7 +55,7 @@ def context_curve(method: Method, bench: BenchmarkDataset, indexes: dict[str, Ta
                                        bench.eval_draws):
                 batch = batch.to(device)
                 dim = batch.target_y.shape[-1]
-                for k, pred in zip(sizes, predict_context_sizes(method, batch, sizes), strict=True):
+                for k, pred in zip(sizes, method.predict_context_sizes(batch, sizes), strict=True):
                     preds[k].append(pred.reshape(-1, dim).cpu().numpy())
                     targets[k].append(batch.target_y.reshape(-1, dim).cpu().numpy())
             values[split] = [_headline(bench, preds[k], targets[k]) for k in sizes]
@@ -75,14 +66,16 @@ def cluster_tasks(method: Method, bench: BenchmarkDataset, indexes: dict[str, Ta
                   device: str) -> dict[str, Any] | None:
     """``{"splits", "tasks", "categories", "scores"}``, or None where the method has no task
     representation, the tasks carry no category, or there are too few tasks for k categories."""
-    represent = getattr(method, "task_representation", None)
-    if represent is None or "category" not in bench.task_key or not indexes:
+    if "category" not in bench.task_key or not indexes:
         return None
     where = bench.task_key.index("category")
     features, categories = [], []
     for index in indexes.values():
         for batch in eval_batches(index, bench.eval_context, 1, bench.tasks_per_batch):
-            features.append(represent(batch.to(device)).cpu().numpy().astype(np.float64))
+            represented = method.task_representation(batch.to(device))
+            if represented is None:  # the method has none
+                return None
+            features.append(represented.cpu().numpy().astype(np.float64))
         categories += [key[where] for key in index.task_keys]
     x = np.concatenate(features)
     truth = np.unique(np.asarray(categories), return_inverse=True)[1]

@@ -11,7 +11,7 @@ and ``--dr`` of ``mvbench run`` do, and where they apply (Sec. 3.3.3 and the app
   7.5} on its [0, 10) label, wrapped at 10 (the thesis' code adds the set to labels in [0, 1) and
   wraps at 1 before scaling by 10); ShapeNet2D azimuth {-10, -9, ..., 20} degrees and elevation
   {-5, -4, ..., 10} degrees (the thesis' best variant, TA_azi+ele), applied to the quaternion label
-  exactly as the recipe builds it (`azimuth_elevation_axes`).
+  exactly as the recipe builds it (the axes of its label frame, from the dataset card).
 - ``--mr`` (meta-regularisation): sets the method's ``mr_beta`` to the thesis' beta, 1e-4 on
   Pascal1D and 1e-7 on ShapeNet1D/2D. The thesis gives none for Distractor, so it does not apply
   there (``--hparam mr_beta=...`` still works anywhere the method has MR).
@@ -29,18 +29,23 @@ from __future__ import annotations
 import itertools
 import math
 from collections.abc import Callable
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
-import torch
 
 from baselines.augment import DataAugmentation
-from benchmarks.episodes import DomainRandomization, Episode, Hook, RotationTaskAugmentation, TaskAugmentation
+from benchmarks.regression.episodes import Hook
+from benchmarks.regression.hooks import (
+    DataAugmentationHook,
+    DomainRandomization,
+    RotationTaskAugmentation,
+    TaskAugmentation,
+)
+from benchmarks.task import STUDY_FLAGS as FLAGS
+from benchmarks.task import Plan
 from generators.errors import UsageError
 
-FLAGS = ("da", "ta", "mr", "dr")
-DA_STREAM = 1  # spawn key of DA's torch generator within a training step's stream
 # The thesis redraws backgrounds every 2,000 of 500,000 iterations: 250 backgrounds per image and run.
 THESIS_DR_EVERY, THESIS_STEPS = 2000, 500_000
 
@@ -51,58 +56,19 @@ def dr_every(steps: int) -> int:
     return max(1, round(steps * THESIS_DR_EVERY / THESIS_STEPS))
 
 
-@dataclass(frozen=True)
-class DataAugmentationHook:
-    """`baselines.augment.DataAugmentation` on an episode's context and target images, with a torch
-    generator seeded by (seed, step); pixel-position labels follow their images."""
-
-    augment: DataAugmentation
-    seed: int
-    positions: bool = False
-
-    def __call__(self, episode: Episode, rng: np.random.Generator, step: int) -> None:
-        state = np.random.SeedSequence(self.seed, spawn_key=(step, DA_STREAM)).generate_state(2, np.uint32)
-        generator = torch.Generator().manual_seed(int(state[0]) << 32 | int(state[1]))
-        sets = [torch.from_numpy(np.ascontiguousarray(getattr(episode, n), np.float32))
-                for n in ("context_x", "target_x")]
-        shapes = [s.shape for s in sets]
-        images, maps = self.augment(torch.cat([s.flatten(0, 1) for s in sets]), generator)
-        split = shapes[0][0] * shapes[0][1]
-        episode.context_x = images[:split].reshape(shapes[0]).numpy()
-        episode.target_x = images[split:].reshape(shapes[1]).numpy()
-        if self.positions:
-            height, width = shapes[0][-2:]
-            labels = torch.cat([torch.from_numpy(np.asarray(episode.context_y, np.float32)).flatten(0, 1),
-                                torch.from_numpy(np.asarray(episode.target_y, np.float32)).flatten(0, 1)])
-            moved = maps.apply(labels, width, height).numpy()
-            episode.context_y = moved[:split].reshape(episode.context_y.shape)
-            episode.target_y = moved[split:].reshape(episode.target_y.shape)
-
-
-def azimuth_elevation_axes() -> tuple[np.ndarray, np.ndarray]:
-    """Camera-frame axes (elevation, azimuth) of ShapeNet2D's label rotation.
-
-    The recipe's label is R(a, e) = C(e) rot_z(a) C(0)^T, with C(e) the studio camera's rotation at
-    elevation e, and C(e) = C(0) rot_y(e); so R(a + da, e + de) = A(de) R(a, e) B(da), where A turns
-    by de about C(0) y and B by da about C(0) z (tests check this against the recipe itself).
-    """
-    from generators.datasets import turntable
-
-    c0 = turntable.camera(64, turntable.DISTANCE, 0.0).world_to_camera[:3, :3]
-    return c0 @ np.array([0.0, 1.0, 0.0]), c0 @ np.array([0.0, 0.0, 1.0])
-
-
-def _shapenet2d_ta() -> Hook:
-    elevation_axis, azimuth_axis = azimuth_elevation_axes()
+def _shapenet2d_ta(conventions: dict[str, Any]) -> Hook:
+    """The recipe's label is R(a, e) = C(e) rot_z(a) C(0)^T, with C(e) the studio camera's rotation at
+    elevation e, so R(a + da, e + de) = A(de) R(a, e) B(da): A turns by de about the card's
+    ``elevation_axis``, B by da about its ``azimuth_axis`` (camera frame; tests check this against
+    the recipe itself)."""
     return RotationTaskAugmentation(
-        pre_axis=tuple(elevation_axis), pre_angles=tuple(np.radians(np.arange(-5, 11))),
-        post_axis=tuple(azimuth_axis), post_angles=tuple(np.radians(np.arange(-10, 21))))
+        pre_axis=tuple(conventions["elevation_axis"]), pre_angles=tuple(np.radians(np.arange(-5, 11))),
+        post_axis=tuple(conventions["azimuth_axis"]), post_angles=tuple(np.radians(np.arange(-10, 21))))
 
 
-def _pascal_ta() -> Hook:
-    from generators.datasets.pascal1d import LABEL_RANGE
-
-    return TaskAugmentation(tuple((f * LABEL_RANGE,) for f in (0.0, 0.25, 0.5, 0.75)), period=LABEL_RANGE)
+def _pascal_ta(conventions: dict[str, Any]) -> Hook:
+    period = float(conventions["period"])
+    return TaskAugmentation(tuple((f * period,) for f in (0.0, 0.25, 0.5, 0.75)), period=period)
 
 
 @dataclass(frozen=True)
@@ -111,7 +77,7 @@ class DatasetAugmentations:
 
     da: DataAugmentation | None = None
     positions: bool = False  # the label is a pixel position, moved by DA
-    ta: Callable[[], Hook] | None = None
+    ta: Callable[[dict[str, Any]], Hook] | None = None  # from the card's conventions of the label
     mr_beta: float | None = None
     dr_input: str | None = None  # the RGBA object-layer column DR composites onto backgrounds
 
@@ -123,11 +89,11 @@ class DatasetAugmentations:
 AUGMENTATIONS: dict[str, DatasetAugmentations] = {
     "distractor": DatasetAugmentations(
         da=DataAugmentation(crop_and_pad=False), positions=True,
-        ta=lambda: TaskAugmentation(tuple(itertools.product(range(17), repeat=2)))),
+        ta=lambda _: TaskAugmentation(tuple(itertools.product(range(17), repeat=2)))),
     "pascal1d": DatasetAugmentations(da=DataAugmentation(), ta=_pascal_ta, mr_beta=1e-4),
     "shapenet1d": DatasetAugmentations(
         da=DataAugmentation(),
-        ta=lambda: TaskAugmentation(tuple((0.125 * i,) for i in range(17)), period=2 * math.pi),
+        ta=lambda _: TaskAugmentation(tuple((0.125 * i,) for i in range(17)), period=2 * math.pi),
         mr_beta=1e-7),
     "shapenet2d": DatasetAugmentations(
         da=DataAugmentation(photometric=True), ta=_shapenet2d_ta, mr_beta=1e-7, dr_input="object_rgba"),
@@ -144,36 +110,39 @@ def check(dataset: str, flags: dict[str, bool]) -> DatasetAugmentations:
     return entry
 
 
-@dataclass(frozen=True)
-class Plan:
-    """The resolved augmentations of one run."""
-
-    train_inputs: tuple[str, ...]  # the image columns training batches read
-    hooks: tuple[Hook, ...]
-    hparams: dict[str, Any] = field(default_factory=dict)  # what the flags set (mr_beta)
-    config: dict[str, Any] = field(default_factory=dict)  # what the record stores
-
-
-def plan(dataset: str, inputs: tuple[str, ...], flags: dict[str, bool], seed: int, steps: int,
-         method_defaults: dict[str, Any], overrides: dict[str, Any]) -> Plan:
-    """The training inputs, hooks, hyperparameters and record entries that ``flags`` ask for."""
+def plan(dataset: str, flags: dict[str, bool], steps: int, method_defaults: dict[str, Any],
+         overrides: dict[str, Any]) -> Plan:
+    """The flags checked against the dataset, the hyperparameters they set (mr_beta) and what the
+    record's config says of them; nothing is read."""
     entry = check(dataset, flags)
     config: dict[str, Any] = {f: bool(flags.get(f)) for f in FLAGS}
-    hooks: list[Hook] = []
     hparams: dict[str, Any] = {}
-    train_inputs = inputs
     if flags.get("dr"):
         config["dr_every"] = dr_every(steps)
-        hooks.append(DomainRandomization(every=config["dr_every"], seed=seed))
-        train_inputs = (entry.dr_input,)
-    if flags.get("da"):
-        hooks.append(DataAugmentationHook(entry.da, seed, entry.positions))
-    if flags.get("ta"):
-        hooks.append(entry.ta())
     if flags.get("mr"):
         if "mr_beta" not in method_defaults:
             raise UsageError("--mr: this method has no meta-regularisation (no mr_beta hyperparameter)")
         if "mr_beta" in overrides:
             raise UsageError("--mr sets mr_beta; pass either --mr or --hparam mr_beta=..., not both")
         hparams["mr_beta"] = entry.mr_beta
-    return Plan(tuple(train_inputs), tuple(hooks), hparams, config)
+    return Plan({f: bool(flags.get(f)) for f in FLAGS}, hparams, config)
+
+
+def train_inputs(dataset: str, inputs: tuple[str, ...], plan: Plan) -> tuple[str, ...]:
+    """The input columns training batches read: DR's object layers in place of the images."""
+    entry = check(dataset, plan.flags)
+    return (entry.dr_input,) if plan.flags.get("dr") else inputs
+
+
+def hooks(dataset: str, plan: Plan, seed: int, conventions: dict[str, Any]) -> tuple[Hook, ...]:
+    """The training-batch hooks of a run, in the order DR, DA, TA; ``conventions``: the card's
+    conventions of the label column (`generators.card.DatasetCard.labels`), which TA reads."""
+    entry = check(dataset, plan.flags)
+    out: list[Hook] = []
+    if plan.flags.get("dr"):
+        out.append(DomainRandomization(every=plan.config["dr_every"], seed=seed))
+    if plan.flags.get("da"):
+        out.append(DataAugmentationHook(entry.da, seed, entry.positions))
+    if plan.flags.get("ta"):
+        out.append(entry.ta(conventions))
+    return tuple(out)

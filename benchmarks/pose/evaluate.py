@@ -12,7 +12,7 @@ import torch
 
 from baselines.api import Method
 from benchmarks.metrics import pose
-from benchmarks.pose_episodes import PoseIndex, eval_pose_batches
+from benchmarks.pose.episodes import PoseIndex, eval_pose_batches
 
 HIGHER = {
     "add": False,
@@ -70,15 +70,12 @@ def evaluate_pose(
     method: Method, index: PoseIndex, context: int, tasks_per_batch: int, device: str
 ) -> tuple[dict[str, float], dict[str, dict[str, float]]]:
     """(metrics over the split, metrics per category) of ``method`` on the fixed episodes; with the
-    keypoint-offset L1 error (``kp_l1``) where the method has ``predict_with_offset_error``."""
+    keypoint-offset L1 error (``kp_l1``) where the method's ``predict_with_offset_error`` gives one."""
     by_category: dict[str, list[dict[str, np.ndarray]]] = {}
-    joint = getattr(method, "predict_with_offset_error", None)
     with torch.no_grad():
         for batch, tasks in eval_pose_batches(index, context, tasks_per_batch):
-            if joint is None:
-                pred, l1 = method.predict(batch.to(device)), None
-            else:
-                pred, l1 = joint(batch.to(device))
+            pred, l1 = method.predict_with_offset_error(batch.to(device))
+            if l1 is not None:
                 l1 = l1.cpu().double().numpy()
             pred = pred.cpu().double().numpy()
             R_gt, t_gt = batch.target_R.double().numpy(), batch.target_t.double().numpy()
