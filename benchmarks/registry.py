@@ -63,9 +63,8 @@ METHODS: Registry[MethodEntry] = Registry("method")
 TAU = 2 * 3.141592653589793
 
 # The thesis' image-regression benchmarks (chapter 3). Fingerprints are of seed 0 on the pinned
-# software (requirements/constraints.txt) under `generators.portable`'s CPU settings (measured on an
-# AMD EPYC, 2026-12-18; the earlier pins, made on Intel Xeons without those settings, do not
-# regenerate elsewhere); a recipe change bumps its version and these on purpose. eval_draws gives
+# software (requirements/constraints.txt) under `generators.portable`'s CPU settings (made on an AMD
+# EPYC); a recipe change bumps its version and these on purpose. eval_draws gives
 # each test split at least 60 (task, draw) episodes: Distractor's have 100 and 200 tasks, ShapeNet1D's
 # and ShapeNet2D's test_cc 6 (one draw's score there moves by 4.7 deg from draw to draw for CNP (CA)
 # on ShapeNet1D), Pascal1D's test_ic 3.
@@ -100,11 +99,9 @@ POSE_METRICS = ("add", "add_s", "add_or_add_s", "add_acc_0.1", "add_s_acc_0.1", 
 _MCMS_TINY = {"occlusion": "86f204869ea8a225554a7baf05e1092f53dbb8c5e5f7bb2fb80fd28e021ec393",
               "pbr": "501dd5e73c98559266972f5e8499587f0cf66284abba24cbbd9b16375c34a69a",
               "toy": "fd542f1bd75b54065d55f83ec4ba52bfba5e0ce7de99abb79d27ccf0750e3555"}
-# The data of the published chapter-4 records (leaderboard/results), made on an Intel Xeon before the
-# lights' order was fixed and before `generators.portable`: today's code cannot make these bytes
-# again. Under the portable settings it makes occlusion 20c059e111bf... and pbr a1ad02de1aa1... (AMD
-# EPYC, 2026-12-18); the pins move to those when the 21 runs are made again on them
-# (scripts/reproduce_chapter4.sh: 80 minutes on the Xeon VM, about 3 hours on the EPYC VM).
+# The data of the published chapter-4 records (leaderboard/results), made by an earlier MCMS version
+# on an Intel Xeon: today's code cannot make these bytes again. The pins move when the 21 runs are
+# made again on today's data (scripts/reproduce_chapter4.sh: about 3 hours on a 2-core EPYC VM).
 _MCMS_SMALL = {"occlusion": {"small": "ad51b20e32502c2cf0838ed25fc75e1d926869a74e2371d0a1998812cbf6cba9"},
                "pbr": {"small": "1295df255f8435b876535040deb48554d1136dd43d279853c98bb252637580ec"}}
 for _variant, _config in (("occlusion", {"occlusion": 0.2}), ("pbr", {"variant": "pbr"}),

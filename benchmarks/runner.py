@@ -32,7 +32,7 @@ from benchmarks import environment
 from benchmarks.labels import run_label
 from benchmarks.registry import DATASETS, METHODS, BenchmarkDataset, MethodEntry, methods_for
 from benchmarks.sampling import train_loader
-from benchmarks.task import STUDY_FLAGS, TASKS, Plan, Task
+from benchmarks.task import STUDY_FLAGS, TASKS, Plan, Task, options_of
 from generators import portable
 from generators.dataset import Dataset, open_dataset
 from generators.errors import UsageError
@@ -168,6 +168,7 @@ def prepare(cfg: RunConfig) -> Prepared:
     if steps < 1:
         raise UsageError(f"--steps must be at least 1, got {steps}")
     task_class = TASKS.get(bench.kind)
+    options_of(task_class, bench)
     threads = cfg.threads if cfg.threads is not None else task_class.default_threads
     if threads is not None and threads < 1:
         raise UsageError(f"--threads must be at least 1, got {threads}")
@@ -261,8 +262,8 @@ def _run(cfg: RunConfig, prepared: Prepared, device: str, resume: bool, log, pro
         saved = torch.load(last, weights_only=True)
         method.load_state_dict(saved["method"])
         torch.set_rng_state(saved["torch_rng"])
-        state = {"validation": [], **saved["state"]}  # checkpoints of older versions have no curve
-        if "hparams" in state:  # checkpoints before 2026-12-18 do not say
+        state = {"validation": [], **saved["state"]}  # older checkpoints hold no curve
+        if "hparams" in state:  # nor their hyperparameters
             _check_hparams(last, state["hparams"], every_hparam, method_class.defaults)
         log(f"resuming {cfg.method} on {cfg.dataset} seed {cfg.seed} at step {state['step']}")
     ckpt_dir.mkdir(parents=True, exist_ok=True)

@@ -45,10 +45,16 @@ class Plan:
     config: dict[str, Any] = field(default_factory=dict)
 
 
+@dataclass(frozen=True)
+class NoOptions:
+    """The options of a kind that has none beyond `BenchmarkDataset`'s fields."""
+
+
 class Task(Protocol):
     """One benchmark dataset of a kind, opened for a run."""
 
     default_threads: ClassVar[int | None]  # torch CPU threads without --threads (None: torch's)
+    Options: ClassVar[type]  # a frozen dataclass: the kind's entries of `BenchmarkDataset.options`
     spec: TaskSpec  # what the method is built for
 
     @classmethod
@@ -94,6 +100,15 @@ class Task(Protocol):
 TASKS: Registry[type[Task]] = Registry("task kind")
 TASKS.register("regression", "benchmarks.regression.task:RegressionTask")
 TASKS.register("pose", "benchmarks.pose.task:PoseTask")
+
+
+def options_of(task: type[Task], bench: BenchmarkDataset) -> Any:
+    """``bench.options`` as the kind's `Task.Options`; an entry the kind does not have is an error."""
+    try:
+        return task.Options(**bench.options)
+    except TypeError as exc:
+        raise UsageError(f"benchmark dataset {bench.name!r} has options its kind {bench.kind!r} does not "
+                         f"take: {exc}") from exc
 
 
 def no_study_flags(bench: BenchmarkDataset, flags: dict[str, bool]) -> Plan:

@@ -29,9 +29,10 @@ from baselines.gaml.losses import offset_errors, per_image_mean
 from baselines.gaml.pose import pose_from_offsets
 from benchmarks.pose.episodes import PoseIndex, eval_pose_batches
 from benchmarks.pose.evaluate import per_image_errors
-from benchmarks.pose.task import PoseOptions
+from benchmarks.pose.task import PoseTask
 from benchmarks.registry import DATASETS, METHODS
 from benchmarks.runner import ensure_dataset
+from benchmarks.task import options_of
 from generators.registry import resolve
 from leaderboard.records import load_record
 
@@ -43,7 +44,7 @@ def diagnose(record_path: Path, split: str) -> dict[str, object]:
     bench = DATASETS.get(record.dataset)
     method_class = resolve(METHODS.get(record.method).ref)
     hparams = {k: v for k, v in record.config.items() if k not in RUN_KEYS and k in method_class.defaults}
-    options = PoseOptions.of(bench)
+    options = options_of(PoseTask, bench)
     w, h = options.input_size
     method = method_class(TaskSpec((3, h, w), 12, "vector"), hparams, record.seed)
     best = record_path.with_suffix(".ckpt") / "best.pt"

@@ -8,7 +8,8 @@ Errors and losses return one value per sample (a table reports their mean over a
 accuracies and rates return a fraction over the samples given. Units: metres, pixels, and
 degrees where a name says ``_deg`` (tables only; functions elsewhere use radians).
 
-- ``pose``: ADD, ADD-S, ADD(-S) accuracies, rotation and translation errors, n° m cm accuracy.
+- ``pose``: ADD, ADD-S, ADD(-S) accuracies, rotation and translation errors, n° m cm accuracy,
+  the keypoint-offset L1 error.
 - ``angles``: the thesis' azimuth error, cosine-sine and quaternion losses, quaternions.
 - ``positions``: pixel error. ``clustering``: ARI, fg-ARI and clustering indices.
 - ``images``: PSNR, SSIM. ``grasping``: grasp error rate and grasp accuracy.
@@ -31,7 +32,10 @@ _TABLE: dict[str, tuple[str, bool]] = {
     "add": ("pose:add", False),
     "add_s": ("pose:add_s", False),
     "add_or_add_s": ("pose:add_or_adds", False),
+    "add_acc_0.1": ("pose:add_s_acc_01", True),  # the same thresholding, on ADD errors
     "add_s_acc_0.1": ("pose:add_s_acc_01", True),
+    "add_or_add_s_acc_0.1": ("pose:add_s_acc_01", True),  # on ADD(-S) errors
+    "kp_l1": ("pose:keypoint_offset_l1", False),
     "add_s_acc_0.3": ("pose:add_s_acc_03", True),
     "rot_err_deg": ("pose:rotation_error_deg", False),
     "trans_err": ("pose:translation_error", False),

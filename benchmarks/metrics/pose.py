@@ -135,7 +135,8 @@ def add_accuracy(errors: ArrayLike, diameter: ArrayLike, fraction: float = 0.1) 
 
 
 def add_s_acc_01(errors: ArrayLike, diameter: ArrayLike) -> float:
-    """ADD(-S)-0.1d: `add_accuracy` at 10 % of the diameter; feed `add_or_adds` errors."""
+    """`add_accuracy` at 10 % of the diameter: ADD-0.1d, ADD-S-0.1d or ADD(-S)-0.1d, as the errors
+    fed are from `add`, `add_s` or `add_or_adds`."""
     return add_accuracy(errors, diameter, 0.1)
 
 
@@ -183,3 +184,11 @@ def accuracy_5deg_5cm(R_est: ArrayLike, t_est: ArrayLike, R_gt: ArrayLike, t_gt:
 def accuracy_10deg_5cm(R_est: ArrayLike, t_est: ArrayLike, R_gt: ArrayLike, t_gt: ArrayLike) -> float:
     """10°5cm accuracy (`n_deg_m_cm_accuracy`)."""
     return n_deg_m_cm_accuracy(R_est, t_est, R_gt, t_gt, 10.0, 5.0)
+
+
+def keypoint_offset_l1(pred: ArrayLike, true: ArrayLike) -> NDArray[np.float64]:
+    """The keypoint-offset L1 error of each point (the thesis' "L1 Loss", metres): predicted against
+    true offsets (..., 9, 3) from the point to each keypoint, summed over xyz, averaged over the
+    keypoints."""
+    diff = np.asarray(pred, dtype=np.float64) - np.asarray(true, dtype=np.float64)
+    return np.abs(diff).sum(-1).mean(-1)

@@ -18,10 +18,10 @@ from benchmarks.perf import Figure
 
 def run(quick: bool = False) -> list[Figure]:
     from benchmarks.pose.episodes import eval_pose_batches
-    from benchmarks.pose.task import PoseOptions, PoseTask
+    from benchmarks.pose.task import PoseTask
     from benchmarks.registry import DATASETS, METHODS
     from benchmarks.runner import ensure_dataset
-    from benchmarks.task import Plan
+    from benchmarks.task import Plan, options_of
     from generators.registry import resolve
 
     torch.set_num_threads(PoseTask.default_threads)  # as `mvbench run` does
@@ -40,7 +40,7 @@ def run(quick: bool = False) -> list[Figure]:
         seconds = time.perf_counter() - start
         size = f"{task.spec.input_shape[2]}x{task.spec.input_shape[1]}"
         threads = torch.get_num_threads()
-        case = (f"{name} on mcms-occlusion tiny ({PoseOptions.of(bench).points} points, {size}, "
+        case = (f"{name} on mcms-occlusion tiny ({options_of(PoseTask, bench).points} points, {size}, "
                 f"hidden {method.hparams['hidden']}, {threads} threads)")
         out.append(Figure(case, "training", steps * bench.tasks_per_batch / seconds, "tasks/s"))
         batch, _ = next(eval_pose_batches(task.indexes["test_cc"], 4, 1))

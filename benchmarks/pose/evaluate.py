@@ -14,15 +14,6 @@ from baselines.api import Method
 from benchmarks.metrics import pose
 from benchmarks.pose.episodes import PoseIndex, eval_pose_batches
 
-HIGHER = {
-    "add": False,
-    "add_s": False,
-    "add_or_add_s": False,
-    "add_acc_0.1": True,
-    "add_s_acc_0.1": True,
-    "add_or_add_s_acc_0.1": True,
-    "kp_l1": False,
-}
 LABELS = {
     "add": "ADD (m)",
     "add_s": "ADD-S (m)",

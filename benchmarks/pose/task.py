@@ -15,12 +15,12 @@ from typing import Any, ClassVar
 import torch
 
 from baselines.api import Method, TaskSpec
+from benchmarks.metrics import HIGHER_IS_BETTER
 from benchmarks.pose.episodes import PoseIndex, PoseTrainEpisodes
-from benchmarks.pose.evaluate import HIGHER, LABELS, evaluate_pose
+from benchmarks.pose.evaluate import LABELS, evaluate_pose
 from benchmarks.registry import BenchmarkDataset
-from benchmarks.task import EVAL_SPLITS, TEST_SPLITS, Plan, no_study_flags, require_splits
+from benchmarks.task import EVAL_SPLITS, TEST_SPLITS, Plan, no_study_flags, options_of, require_splits
 from generators.dataset import Dataset
-from generators.errors import UsageError
 
 
 @dataclass(frozen=True)
@@ -31,17 +31,11 @@ class PoseOptions:
     input_size: tuple[int, int] | None = None  # (W, H) the RGB input is resized to (None: as stored)
     images_per_task: int = 12  # images drawn per object in a training batch (thesis: 12)
 
-    @classmethod
-    def of(cls, bench: BenchmarkDataset) -> PoseOptions:
-        try:
-            return cls(**bench.options)
-        except TypeError as exc:
-            raise UsageError(f"benchmark dataset {bench.name!r}: {exc}") from exc
-
 
 class PoseTask:
     # one thread: the pose networks' ops are small, and two threads were slower (benchmarks/PERF.md)
     default_threads: ClassVar[int | None] = 1
+    Options: ClassVar[type] = PoseOptions
 
     @classmethod
     def plan(cls, bench: BenchmarkDataset, flags: dict[str, bool], steps: int,  # noqa: ARG003
@@ -51,7 +45,7 @@ class PoseTask:
     def __init__(self, bench: BenchmarkDataset, dataset: Dataset, plan: Plan,  # noqa: ARG002
                  eval_bench: BenchmarkDataset | None = None, eval_dataset: Dataset | None = None) -> None:
         require_splits(dataset, "train", "val_ic")
-        self.bench, options = bench, PoseOptions.of(bench)
+        self.bench, options = bench, options_of(PoseTask, bench)
         self.images_per_task = options.images_per_task
         self.indexes = {s: PoseIndex(dataset, s, options.points, size=options.input_size)
                         for s in ("train", "val_ic")}
@@ -85,7 +79,7 @@ class PoseTask:
         return {}  # nothing beyond the registry's
 
     def metric_info(self) -> dict[str, dict[str, Any]]:
-        return {m: {"higher_is_better": HIGHER[m], "label": LABELS[m]} for m in self.bench.metrics}
+        return {m: {"higher_is_better": HIGHER_IS_BETTER[m], "label": LABELS[m]} for m in self.bench.metrics}
 
     def analyses(self, method: Method, device: str) -> tuple[dict[str, Any], dict[str, dict[str, Any]]]:  # noqa: ARG002
         """The per-category table of the test splits' evaluations."""

@@ -17,7 +17,7 @@ from benchmarks.registry import BenchmarkDataset
 from benchmarks.regression import augmentations
 from benchmarks.regression.analyses import cluster_metric_info, cluster_tasks, context_curve
 from benchmarks.regression.episodes import TrainEpisodes, eval_batches
-from benchmarks.task import EVAL_SPLITS, TEST_SPLITS, Plan, require_splits
+from benchmarks.task import EVAL_SPLITS, TEST_SPLITS, NoOptions, Plan, require_splits
 from benchmarks.task_index import TaskIndex
 from generators.dataset import Dataset
 from generators.errors import UsageError
@@ -46,6 +46,7 @@ def evaluate(method: Method, bench: BenchmarkDataset, index: TaskIndex, device: 
 
 class RegressionTask:
     default_threads: ClassVar[int | None] = None
+    Options: ClassVar[type] = NoOptions
 
     @classmethod
     def plan(cls, bench: BenchmarkDataset, flags: dict[str, bool], steps: int,

@@ -31,7 +31,10 @@ class LinearMethod(Method):
     def _forward(self, batch: Batch) -> torch.Tensor:
         b, t = batch.target_x.shape[:2]
         pooled = torch.nn.functional.adaptive_avg_pool2d(batch.target_x.flatten(0, 1), 4).flatten(1)
-        prior = batch.context_y.mean(1, keepdim=True).expand(b, t, -1).flatten(0, 1)
+        context = batch.context_y
+        if not context.shape[1]:  # no context set (a supervised kind): no prior
+            context = context.new_zeros(b, 1, self.spec.label_dim)
+        prior = context.mean(1, keepdim=True).expand(b, t, -1).flatten(0, 1)
         return self.net(torch.cat([pooled, prior], 1)).view(b, t, -1) + prior.view(b, t, -1)
 
     def train_step(self, batch: Batch) -> dict[str, float]:

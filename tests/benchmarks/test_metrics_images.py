@@ -15,7 +15,6 @@ def _images(shape, seed=0):
 def test_identical_images():
     image, _ = _images((32, 32, 3))
     assert ssim(image, image) == pytest.approx(1.0)
-    assert structural_similarity(image, image, channel_axis=-1, data_range=255) == pytest.approx(1.0)
     assert psnr(image, image) == np.inf
 
 

@@ -149,3 +149,25 @@ def test_n_degree_m_centimetre_accuracy():
     assert pose.accuracy_5deg_2cm(R_est, t_est, R_gt, t) == 0.0
     assert pose.accuracy_10deg_5cm(R_est, t_est, R_gt, t) == pytest.approx(3 / 4)
     assert pose.n_deg_m_cm_accuracy(R_est, t_est, R_gt, t, 2, 7) == pytest.approx(1 / 4)
+
+
+def test_keypoint_offset_l1_sums_xyz_and_averages_the_keypoints():
+    from benchmarks.metrics.pose import keypoint_offset_l1
+
+    true = np.zeros((2, 9, 3))
+    pred = true.copy()
+    pred[0, 0] = [0.1, -0.2, 0.3]  # one keypoint of the first point off by 0.6 in L1
+    pred[1] = 0.01  # every coordinate of the second point off by 0.01: 0.03 per keypoint
+    np.testing.assert_allclose(keypoint_offset_l1(pred, true), [0.6 / 9, 0.03])
+
+
+def test_keypoint_offset_l1_is_the_training_losss_offset_error():
+    import torch
+
+    from baselines.gaml.losses import offset_errors
+    from benchmarks.metrics.pose import keypoint_offset_l1
+
+    rng = np.random.default_rng(0)
+    pred, true = rng.normal(size=(5, 9, 3)), rng.normal(size=(5, 9, 3))
+    np.testing.assert_allclose(keypoint_offset_l1(pred, true),
+                               offset_errors(torch.from_numpy(pred), torch.from_numpy(true)).numpy())

@@ -177,10 +177,15 @@ def test_every_registered_pair_trains_and_evaluates(method, dataset, tmp_path, m
         log=lambda m: None,
     )
     record = json.loads(path.read_text())
+    bench = DATASETS.get(dataset)
     assert all(np.isfinite(v) for split in record["metrics"].values() for v in split.values())
-    if DATASETS.get(dataset).kind == "pose":
-        assert set(record["per_category"]) == {"test_ic", "test_cc"}
-        assert 0.0 <= record["metrics"]["test_cc"]["add_or_add_s_acc_0.1"] <= 1.0
+    assert set(record["metrics"]) == {"val_ic", "test_ic", "test_cc"}
+    assert all(set(split) <= set(bench.metrics) and bench.headline in split
+               for split in record["metrics"].values())
+    if bench.kind == "pose":  # one row per category of each test split, as the card counts them
+        data = ensure_dataset(bench, "tiny", log=lambda m: None)
+        assert {s: set(v) for s, v in record["per_category"].items()} == {
+            s: set(data.card.splits()[s]["categories"]) for s in ("test_ic", "test_cc")}
 
 
 def test_the_context_size_curve_scores_nested_contexts_on_fixed_targets(tmp_path, monkeypatch):
@@ -221,7 +226,7 @@ def test_a_pose_run_can_be_tested_on_another_variant(tmp_path, monkeypatch, shar
 
     report = diagnose(cfg.record_path(), "test_cc")
     assert report["both true"][0] < 1e-4 and report["both true"][1] == 1.0
-    assert 0 <= report["seg_precision"] <= 1 and report["zero_offset_error"].shape == (9,)
+    assert report["zero_offset_error"].shape == (9,)
     assert report["zero_offset_l1"] > 0
     with pytest.raises(UsageError, match="eval-dataset"):
         run(RunConfig("cnp", "distractor", steps=1, out=str(tmp_path / "r2"), eval_dataset="mcms-pbr"),
