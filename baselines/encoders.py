@@ -38,8 +38,3 @@ class ConvEncoder(nn.Module):
     def forward(self, images: torch.Tensor) -> torch.Tensor:
         return self.head(self.pool(self.features(images)).flatten(1))
 
-
-def encode_sets(encoder: nn.Module, images: torch.Tensor) -> torch.Tensor:
-    """(B, K, C, H, W) -> (B, K, dim): encode every image of every set in one batch."""
-    b, k = images.shape[:2]
-    return encoder(images.flatten(0, 1)).view(b, k, -1)

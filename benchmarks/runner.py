@@ -83,16 +83,19 @@ class RunConfig:
 
 
 def dataset_location(bench: BenchmarkDataset, preset: str) -> tuple[str, Any, Any]:
-    """(folder, recipe, config) of a benchmark dataset at a preset, under $MVSUITE_HOME."""
+    """(folder, recipe, config) of a benchmark dataset at a preset, under $MVSUITE_HOME: the recipe's
+    own folder name, and ``-seed<N>`` after it for a dataset seed other than 0."""
     from generators.cli_support import default_dataset_dir, recipe_class
 
     recipe = recipe_class(bench.recipe)()
     config = recipe.Config.preset(preset, **bench.config)
-    return default_dataset_dir(recipe.dirname(config, preset)), recipe, config
+    name = recipe.dirname(config, preset) + (f"-seed{bench.seed}" if bench.seed else "")
+    return default_dataset_dir(name), recipe, config
 
 
 def ensure_dataset(bench: BenchmarkDataset, preset: str, log=print) -> Dataset:
-    """Open the dataset, generating it first (with a message) if it is not there."""
+    """Open the dataset, generating it first (with a message) if it is not there; a folder that
+    holds another config or seed of the recipe is a usage error, not the benchmark's data."""
     from generators.card import CARD_FILE
     from generators.framework import make_dataset
 
@@ -103,9 +106,17 @@ def ensure_dataset(bench: BenchmarkDataset, preset: str, log=print) -> Dataset:
             log(f"warning: {warning}")
         make_dataset(recipe, config, location, seed=bench.seed, preset=preset)
     dataset = open_dataset(location)
+    card = dataset.card
+    expected, stored = _plain(config.to_dict()), _plain(card.config)
+    # a field the card lacks was added to the recipe after the data was made
+    changed = sorted(k for k in expected if k in stored and stored[k] != expected[k])
+    if card.recipe != recipe.name or card.seed != bench.seed or changed:
+        what = f"config ({', '.join(changed)})" if changed else "recipe or seed"
+        raise UsageError(f"{location} holds another {what} than benchmark dataset {bench.name} at {preset}; "
+                         "move it away and rerun to make the benchmark's")
     pinned = bench.fingerprints.get(preset)
-    if pinned and dataset.card.fingerprint != pinned:
-        log(f"warning: {location} has fingerprint {dataset.card.fingerprint[:12]}, the registry pins "
+    if pinned and card.fingerprint != pinned:
+        log(f"warning: {location} has fingerprint {card.fingerprint[:12]}, the registry pins "
             f"{pinned[:12]}; mvbench report will reject records made from it")
     return dataset
 

@@ -1,8 +1,9 @@
 """The published report: ``README.md`` with the tables, a CSV per table beside it, ``index.html``.
 
-Under each dataset's table, where records carry them: the error against context size (a table and
-an SVG plot beside it, `leaderboard.curves`) and the clustering scores of the task representations
-(`leaderboard.tables.build_clustering_tables`).
+Under each dataset's table, where records carry them: the curves, the headline against context size
+and against training step (a table and an SVG plot beside it each, `leaderboard.curves`), the
+headline per category and the clustering scores of the task representations
+(`leaderboard.tables.build_category_tables`, `build_clustering_tables`).
 
 Output is a pure function of the records (no dates, no paths of the machine that built it), so
 rebuilding from the same records gives the same bytes, and every file is written atomically.

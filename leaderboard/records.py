@@ -5,15 +5,19 @@ hyperparameters, the code (method version, package versions, git commit) and the
 table cell can be traced to the data and code behind it. Reading is strict: a missing or unknown
 field, or a value of the wrong type, is a :class:`RecordError` with a one-line reason.
 
-Five fields are optional, added after the first records were written (records without them read
-as before, and a record leaves a field out of its JSON when it has no value): ``label``, the table
-row's name (the method and its variant, e.g. ``cnp (max, FCL) + DA``); ``curves``, metrics against
-a quantity (``context_size``: the headline metric for each context size K, per test split;
-``validation``: the headline on val_ic at each validation during training, against the step); and
-``clustering``, the clustering scores of the method's task representations (thesis Table 3.11);
-``per_category``, the metrics per category of each test split (the 6D-pose tables 4.3 and 4.4);
-``eval_dataset``, the benchmark dataset (and its fingerprint) the test splits came from when it is
-not the training one (train on PBR-MCMS, test on Occlusion-MCMS: Table 4.6).
+Schema version 2, which new records are written with, declares besides the fields every record has:
+
+- ``label``, the table row's name: the method and its variant, e.g. ``cnp (max, FCL) + DA``;
+- ``curves`` (optional, like the three below: left out of the JSON when it holds nothing), metrics
+  against a quantity: ``context_size``, the headline metric for each context size K, per test split;
+  ``validation``, the headline on val_ic at each validation during training, against the step;
+- ``clustering``, the clustering scores of the method's task representations (thesis Table 3.11);
+- ``per_category``, the metrics per category of each test split (the 6D-pose Tables 4.3 and 4.4);
+- ``eval_dataset``, the benchmark dataset (and its fingerprint) the test splits came from when it is
+  not the training one (train on PBR-MCMS, test on Occlusion-MCMS: Table 4.6).
+
+Version-1 records are read as well: they may hold any of these fields and may leave out ``label``.
+A record keeps the version it was read with, so writing it back gives the same bytes.
 
 Metric values may be NaN or infinite (a diverged run is still worth recording); they are written as
 Python's ``NaN``/``Infinity`` JSON tokens and read back, and :func:`leaderboard.validate.validate`
@@ -33,7 +37,9 @@ from typing import Any
 
 from leaderboard.files import write_atomic
 
-SCHEMA_VERSION = 1
+SCHEMA_VERSION = 2  # what new records are written with
+READABLE_VERSIONS = (1, 2)
+OPTIONAL = ("curves", "clustering", "per_category", "eval_dataset")  # left out of the JSON when empty
 SPLITS = ("val_ic", "test_ic", "test_cc")  # the splits a record may hold metrics for
 _SHA256 = re.compile(r"[0-9a-f]{64}")
 
@@ -69,8 +75,7 @@ class ResultRecord:
     git_commit: str | None
     date: str  # ISO 8601
     created_by: str
-    # optional (see the module docstring)
-    label: str | None = None
+    label: str | None = None  # required from version 2 (see the module docstring)
     curves: dict[str, dict[str, Any]] = field(default_factory=dict)  # name -> {"metric", "x", "splits"}
     clustering: dict[str, Any] | None = None  # {"splits", "tasks", "categories", "scores"}
     per_category: dict[str, dict[str, dict[str, float]]] = field(default_factory=dict)  # split.cat.metric
@@ -80,9 +85,9 @@ class ResultRecord:
         for f in fields(self):
             value = _CHECKS[f.name](f.name, getattr(self, f.name))
             object.__setattr__(self, f.name, value)  # normalised: floats, fresh dicts
-        if self.schema_version != SCHEMA_VERSION:
-            raise RecordError(f"schema_version {self.schema_version} is not supported "
-                              f"(this version reads {SCHEMA_VERSION})")
+        _check_version(self.schema_version)
+        if self.label is None and "label" not in _optional(self.schema_version):
+            raise _wrong("label", "a string (required from schema_version 2)", None)
         described = set(self.metric_info)
         if self.headline not in described:
             raise RecordError(f"headline {self.headline!r} has no entry in metric_info")
@@ -106,15 +111,16 @@ class ResultRecord:
 
     @property
     def eval_draws(self) -> int:
-        """How many draws of each test task its test scores average (``config.eval_draws``; records
-        made before there was a choice, 2026-12-18, were scored on one)."""
+        """How many draws of each test task its test scores average (``config.eval_draws``; a
+        record without it was scored on one)."""
         return int(self.config.get("eval_draws", 1))
 
     def to_json(self) -> str:
         """The record as JSON: fields in schema order (optional ones only when they hold a value),
         nested keys sorted, newline at the end."""
+        optional = _optional(self.schema_version)
         data = {f.name: _sort_keys(getattr(self, f.name)) for f in fields(self)
-                if f.name not in OPTIONAL or getattr(self, f.name) != _default(f)}
+                if f.name not in optional or getattr(self, f.name) != _default(f)}
         return json.dumps(data, indent=2) + "\n"
 
     @classmethod
@@ -129,12 +135,9 @@ class ResultRecord:
         if "schema_version" not in data:
             raise RecordError("missing field: schema_version")
         version = data["schema_version"]
-        if type(version) is not int or version != SCHEMA_VERSION:
-            # checked first: another version may have other fields
-            raise RecordError(f"schema_version {version!r} is not supported "
-                              f"(this version reads {SCHEMA_VERSION})")
+        _check_version(version)  # first: another version may have other fields
         names = [f.name for f in fields(cls)]
-        missing = [n for n in names if n not in data and n not in OPTIONAL]
+        missing = [n for n in names if n not in data and n not in _optional(version)]
         if missing:
             raise RecordError(f"missing field{'s' if len(missing) > 1 else ''}: {', '.join(missing)}")
         unknown = sorted(set(data) - set(names))
@@ -169,6 +172,17 @@ def load_records(paths: Iterable[str | Path]) -> list[tuple[str, ResultRecord | 
 def write_record(record: ResultRecord, path: str | Path) -> None:
     """Write a record atomically (temporary name in the same folder, then rename)."""
     write_atomic(path, record.to_json())
+
+
+def _check_version(version: Any) -> None:
+    if type(version) is not int or version not in READABLE_VERSIONS:
+        raise RecordError(f"schema_version {version!r} is not supported "
+                          f"(this mvsuite reads {', '.join(map(str, READABLE_VERSIONS))})")
+
+
+def _optional(version: int) -> tuple[str, ...]:
+    """The fields a record of this schema version may leave out."""
+    return OPTIONAL + ("label",) if version == 1 else OPTIONAL
 
 
 # --- field checks: each returns the normalised value or raises RecordError ---------------------------
@@ -378,7 +392,6 @@ _CHECKS: dict[str, Callable[[str, Any], Any]] = {
     "label": _optional_name, "curves": _curves, "clustering": _clustering,
     "per_category": _per_category, "eval_dataset": _eval_dataset,
 }
-OPTIONAL = ("label", "curves", "clustering", "per_category", "eval_dataset")
 
 
 def _default(f) -> Any:

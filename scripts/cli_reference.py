@@ -1,6 +1,6 @@
-"""Print the README's CLI reference: the --help of every mvgen and mvbench command.
+"""Print the CLI reference (docs/cli.md): the --help of every mvgen and mvbench command.
 
-Run `python scripts/cli_reference.py --write` after changing a CLI; a test keeps README in sync.
+Run `python scripts/cli_reference.py --write` after changing a CLI; a test keeps docs/cli.md in sync.
 """
 
 from __future__ import annotations
@@ -10,8 +10,14 @@ import re
 import sys
 from pathlib import Path
 
-README = Path(__file__).resolve().parents[1] / "README.md"
+PAGE = Path(__file__).resolve().parents[1] / "docs" / "cli.md"
 START, END = "<!-- cli-reference:start -->", "<!-- cli-reference:end -->"
+HEADER = """# CLI reference
+
+The `--help` of every `mvgen` and `mvbench` command, as the code prints it. After changing a CLI,
+refresh this page with `.venv/bin/python scripts/cli_reference.py --write`; a test
+(`tests/test_docs.py`) fails while it is out of date.
+"""
 
 
 def _help(parser, argv: list[str]) -> str:
@@ -47,14 +53,21 @@ def reference() -> str:
 
 
 def current() -> str:
-    match = re.search(re.escape(START) + ".*?" + re.escape(END), README.read_text(), re.S)
+    """The reference block of docs/cli.md as it stands ("" if there is none)."""
+    text = PAGE.read_text() if PAGE.exists() else ""
+    match = re.search(re.escape(START) + ".*?" + re.escape(END), text, re.S)
     return match.group(0) if match else ""
+
+
+def write() -> None:
+    text = PAGE.read_text() if PAGE.exists() else HEADER
+    old = current()
+    PAGE.parent.mkdir(exist_ok=True)
+    PAGE.write_text(text.replace(old, reference()) if old else f"{text}\n{reference()}\n")
 
 
 if __name__ == "__main__":
     if "--write" in sys.argv:
-        text = README.read_text()
-        old = current()
-        README.write_text(text.replace(old, reference()) if old else f"{text}\n{reference()}\n")
+        write()
     else:
         print(reference())

@@ -1,9 +1,9 @@
 """Episode loading: images decoded into batches per second, against Hugging Face `datasets`.
 
-Both sides load the same rows of the same shards (128x128 RGB PNG) into float32 arrays of shape
-(B, K+T, 3, H, W): ours through `TaskIndex` + `TrainEpisodes`, the Hugging Face side by loading the
-shards with ``datasets.load_dataset("parquet", ...)`` (its Arrow cache build included, as a user
-would pay it) and indexing them with the row numbers our sampler picked.
+Both sides load the same rows of the same shards (a Distractor set: 128x128 grey PNG) into float32
+arrays of shape (B, K+T, 1, H, W): ours through `TaskIndex` + `TrainEpisodes`, the Hugging Face side
+by loading the shards with ``datasets.load_dataset("parquet", ...)`` (its Arrow cache build
+included, as a user would pay it) and indexing them with the row numbers our sampler picked.
 """
 
 from __future__ import annotations
@@ -22,15 +22,14 @@ def run(quick: bool = False) -> list[Figure]:
     from benchmarks.regression.episodes import TrainEpisodes
     from benchmarks.task_index import TaskIndex
     from generators.dataset import open_dataset
+    from generators.datasets.distractor import Distractor, DistractorConfig
     from generators.framework import make_dataset
 
-    # The test recipe until the image-regression recipes land (run from the repository root).
-    from tests.generators.toy_recipe import Toy, ToyConfig
-
     steps = 10 if quick else 40
-    config = ToyConfig.preset("small", image_size=128, objects_per_category=10, images_per_object=30)
+    config = DistractorConfig.preset("tiny", size=128, objects_per_category=10, views=30,
+                                     objects_per_shard=10)
     with tempfile.TemporaryDirectory() as tmp:
-        make_dataset(Toy(), config, f"{tmp}/toy", preset="small")
+        make_dataset(Distractor(), config, f"{tmp}/toy", preset="tiny")
         ds = open_dataset(f"{tmp}/toy")
 
         def ours(cache_bytes: int) -> tuple[float, int, TrainEpisodes]:
@@ -58,10 +57,10 @@ def run(quick: bool = False) -> list[Figure]:
         for rows in picks:
             images = hf[rows.ravel().tolist()]["image"]
             batch = np.stack([np.asarray(img, np.float32) / 255.0 for img in images])
-            batch = batch.transpose(0, 3, 1, 2).reshape(*rows.shape, 3, 128, 128)
+            batch = batch.reshape(*rows.shape, 1, 128, 128)
             hf_images += rows.size
         theirs = time.perf_counter() - start
-    case = f"episodes ({steps} batches of 8 tasks, K 5-15 + 15 targets, 128x128 RGB)"
+    case = f"episodes ({steps} batches of 8 tasks, K 5-15 + 15 targets, 128x128 grey)"
     ours_rate, hf_rate = ours_images / warm, hf_images / theirs
     return [
         Figure(case, "mvsuite TaskIndex + TrainEpisodes (decode cache)", ours_rate, "images/s"),

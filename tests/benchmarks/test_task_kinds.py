@@ -54,3 +54,35 @@ def test_a_kind_refuses_options_it_does_not_take(supervised_kind, tmp_path):
             run(RunConfig("linear-supervised", "toy-bad", out=str(tmp_path)), log=lambda m: None)
     finally:
         DATASETS.unregister("toy-bad")
+
+
+def test_a_regression_run_can_be_tested_on_another_regression_dataset(tmp_path, monkeypatch):
+    monkeypatch.setenv("MVSUITE_HOME", str(tmp_path / "home"))
+    toy = DATASETS.get("toy")
+    for name, config, seed in (("toy-seed1", {}, 1), ("toy-big", {"image_size": 16}, 2)):
+        DATASETS.register(name, BenchmarkDataset(
+            name, "toy", inputs=("image",), label="centre", label_kind="vector", metrics=("pixel_err",),
+            headline="pixel_err", config=config, seed=seed, context_range=toy.context_range,
+            eval_context=toy.eval_context, targets=toy.targets, tasks_per_batch=toy.tasks_per_batch))
+    try:
+        cfg = RunConfig("context-mean", "toy", out=str(tmp_path / "runs"), eval_dataset="toy-seed1")
+        record = json.loads(run(cfg, log=lambda m: None).read_text())
+        own = json.loads(run(RunConfig("context-mean", "toy", out=str(tmp_path / "own")),
+                             log=lambda m: None).read_text())
+        assert record["eval_dataset"]["dataset"] == "toy-seed1"
+        assert record["eval_dataset"]["fingerprint"] != record["fingerprint"] == TOY_TINY_FINGERPRINT
+        assert record["metrics"]["val_ic"] == own["metrics"]["val_ic"]  # selection on the own data
+        assert record["metrics"]["test_cc"] != own["metrics"]["test_cc"]
+        with pytest.raises(UsageError, match="eval-dataset toy-big: its test_ic samples are"):
+            run(RunConfig("context-mean", "toy", out=str(tmp_path / "big"), eval_dataset="toy-big"),
+                log=lambda m: None)
+        DATASETS.unregister("toy-big")  # another config where toy-big's data is: refused, not used
+        DATASETS.register("toy-big", BenchmarkDataset(
+            "toy-big", "toy", inputs=("image",), label="centre", label_kind="vector", metrics=("pixel_err",),
+            headline="pixel_err", seed=2))
+        with pytest.raises(UsageError, match=r"holds another config \(image_size\) than benchmark dataset"):
+            run(RunConfig("context-mean", "toy", out=str(tmp_path / "big2"), eval_dataset="toy-big"),
+                log=lambda m: None)
+    finally:
+        DATASETS.unregister("toy-seed1")
+        DATASETS.unregister("toy-big")

@@ -24,6 +24,7 @@ def make_record(method: str = "context-mean", seed: int = 0, ic: float = 50.0, c
                  "test_cc": {"add_01": cc, "rot_err": 2 * err}},
         headline="add_01", metric_info=METRIC_INFO, train_seconds=12.5, eval_seconds=1.25, device="cpu",
         hardware="16 cores, test CPU", software={"python": "3.11.7", "mvsuite": "0.1.0"},
-        git_commit="f9bb232", date="2025-01-02T03:04:05+00:00", created_by="mvsuite 0.1.0")
+        git_commit="f9bb232", date="2025-01-02T03:04:05+00:00", created_by="mvsuite 0.1.0",
+        label=method)
     fields.update(overrides)
     return ResultRecord(**fields)

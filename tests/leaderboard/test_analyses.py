@@ -1,5 +1,5 @@
-"""The optional record fields (label, curves, clustering): reading them strictly, leaving them out of
-old records, validating them, and the tables, curve tables and plots the report builds from them."""
+"""The record fields beyond the scores (label, curves, clustering): reading them strictly, leaving the
+optional ones out when empty, validating them, and the tables, curve tables and plots built from them."""
 
 import json
 
@@ -32,7 +32,7 @@ def test_optional_fields_round_trip_and_are_left_out_when_empty():
     record = with_analyses()
     assert ResultRecord.from_json(record.to_json()) == record
     plain = json.loads(make_record().to_json())
-    assert not {"label", "curves", "clustering"} & set(plain)  # an old reader still reads new plain records
+    assert "label" in plain and not {"curves", "clustering", "per_category", "eval_dataset"} & set(plain)
     assert ResultRecord.from_json(json.dumps(plain)).curves == {}
 
 

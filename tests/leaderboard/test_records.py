@@ -1,4 +1,4 @@
-"""Result records: round trip, strict reading with a one-line reason, atomic writing."""
+"""Result records: round trip, strict reading with a one-line reason, version 1 still read, atomic writing."""
 
 import json
 import math
@@ -13,6 +13,7 @@ from leaderboard.records import (
     load_records,
     write_record,
 )
+from leaderboard.tables import row_name
 from tests.leaderboard.factory import make_record
 
 
@@ -35,7 +36,7 @@ def test_round_trip_through_json_and_a_file(tmp_path):
 def test_json_lists_fields_in_schema_order_and_sorts_nested_keys():
     data = as_dict(make_record(config={"z": 1, "a": 2}))
     assert list(data)[:3] == ["schema_version", "method", "method_version"]
-    assert data["schema_version"] == SCHEMA_VERSION == 1
+    assert data["schema_version"] == SCHEMA_VERSION == 2
     assert list(data["config"]) == ["a", "z"]
     assert list(data["metrics"]) == ["test_cc", "test_ic", "val_ic"]
 
@@ -63,9 +64,12 @@ def _edit(change):
     (lambda d: d.pop("seed"), "missing field: seed"),
     (lambda d: [d.pop("seed"), d.pop("date")], "missing fields: seed, date"),
     (lambda d: d.update(colour="red"), "unknown field: colour"),
-    (lambda d: d.update(schema_version=2), "schema_version 2 is not supported"),
+    (lambda d: d.update(schema_version=3), "schema_version 3 is not supported (this mvsuite reads 1, 2)"),
+    (lambda d: d.update(schema_version=0), "schema_version 0 is not supported"),
     (lambda d: d.update(schema_version="1"), "schema_version '1' is not supported"),
     (lambda d: d.pop("schema_version"), "missing field: schema_version"),
+    (lambda d: d.pop("label"), "missing field: label"),
+    (lambda d: d.update(label=None), "field 'label': expected a string (required from schema_version 2)"),
     (lambda d: d.update(seed="0"), "field 'seed': expected an integer, got a string"),
     (lambda d: d.update(seed=True), "field 'seed': expected an integer, got a boolean"),
     (lambda d: d.update(seed=-1), "field 'seed': must not be negative"),
@@ -93,6 +97,30 @@ def test_bad_records_are_rejected_with_a_one_line_reason(change, reason):
         ResultRecord.from_json(_edit(change))
     assert reason in str(info.value)
     assert "\n" not in str(info.value)
+
+
+def _version_1(label: bool = True) -> dict:
+    data = as_dict(make_record()) | {"schema_version": 1}
+    return data if label else {k: v for k, v in data.items() if k != "label"}
+
+
+def test_a_version_1_record_reads_without_a_label_and_writes_back_the_same_bytes():
+    text = json.dumps(_version_1(label=False), indent=2) + "\n"
+    record = ResultRecord.from_json(text)
+    assert (record.schema_version, record.label, row_name(record)) == (1, None, "context-mean")
+    assert record.to_json() == text
+    assert ResultRecord.from_json(json.dumps(_version_1())).label == "context-mean"  # or with one
+    data = _version_1(label=False)
+    data.pop("seed")
+    with pytest.raises(RecordError, match="missing field: seed"):  # as strict about the rest
+        ResultRecord.from_json(json.dumps(data))
+
+
+def test_a_new_record_is_written_with_the_current_version():
+    assert make_record().schema_version == SCHEMA_VERSION
+    with pytest.raises(RecordError, match="field 'label'"):
+        make_record(label=None)
+    assert make_record(label=None, schema_version=1).label is None
 
 
 @pytest.mark.parametrize("text, reason", [("{", "not JSON"), ("[1, 2]", "not a JSON object but a list"),
