@@ -62,8 +62,8 @@ def _seeds(text: str) -> list[int]:
         seeds = [int(s) for s in text.split(",") if s.strip()]
     except ValueError as exc:
         raise UsageError(f"--seeds must be comma-separated integers, got {text!r}") from exc
-    if not seeds or len(set(seeds)) != len(seeds):
-        raise UsageError(f"--seeds needs distinct integers, got {text!r}")
+    if not seeds or len(set(seeds)) != len(seeds) or min(seeds) < 0:
+        raise UsageError(f"--seeds needs distinct integers >= 0, got {text!r}")
     return seeds
 
 
@@ -102,12 +102,12 @@ def cmd_run(args: argparse.Namespace) -> int:
     configs = [
         RunConfig(args.method, dataset, args.preset, seed, args.steps, args.eval_every, args.device,
                   args.workers, args.out, hparams, **flags, eval_dataset=args.eval_dataset,
-                  threads=args.threads)
+                  threads=args.threads, precision=args.precision)
         for dataset in datasets
         for seed in seeds
     ]
-    for cfg in configs:  # every usage error before the first run starts
-        prepare(cfg)
+    for cfg in configs:  # every usage error before the first run starts or any data is made
+        prepare(cfg, args.resume)
     for cfg in configs:
         progress = TrainProgress(f"{args.method} {cfg.dataset} seed {cfg.seed}", quiet=args.quiet)
         try:
@@ -170,6 +170,9 @@ def build_parser() -> argparse.ArgumentParser:
                    "whose many small operations run faster on one; else torch's default)")
     p.add_argument("--eval-dataset", help="evaluate the test splits of this benchmark dataset of the same "
                    "kind instead (e.g. --dataset mcms-pbr --eval-dataset mcms-occlusion)")
+    p.add_argument("--precision", default="fp32", choices=("fp32", "bf16", "auto"),
+                   help="what training and evaluation compute in: float32, bfloat16 autocast, or auto "
+                   "(bf16 where the CPU or GPU has it natively, else fp32; default: fp32)")
     p.add_argument("--preset", default="tiny", choices=("tiny", "small", "paper"))
     p.add_argument("--seeds", default="0", help="comma-separated seeds (default: 0)")
     p.add_argument("--steps", type=int, help="training steps (default: the method's)")

@@ -33,6 +33,43 @@ def resolve_device(requested: str) -> str:
     return requested
 
 
+def cpu_flags() -> set[str]:
+    """The CPU's feature flags (``/proc/cpuinfo``; empty where it cannot be read)."""
+    try:
+        with open("/proc/cpuinfo") as f:
+            return set(next(line.split(":", 1)[1].split() for line in f if line.startswith("flags")))
+    except (OSError, StopIteration):
+        return set()
+
+
+def native_bf16(device: str) -> bool:
+    """Whether ``device`` computes bfloat16 natively: AVX512-BF16 or AMX on a CPU (elsewhere oneDNN
+    emulates it, slower than float32), bf16 support on a CUDA device."""
+    import torch
+
+    if device.startswith("cuda"):
+        return torch.cuda.is_bf16_supported()
+    return bool({"avx512_bf16", "amx_bf16"} & cpu_flags())
+
+
+def resolve_precision(requested: str, device: str) -> str:
+    """``fp32`` or ``bf16`` for ``--precision`` (``auto``: bf16 only where it is native); a precision
+    the device cannot run at all is a usage error."""
+    import torch
+
+    from generators.errors import UsageError
+
+    if requested == "auto":
+        return "bf16" if native_bf16(device) else "fp32"
+    if requested not in ("fp32", "bf16"):
+        raise UsageError(f"--precision must be fp32, bf16 or auto, got {requested!r}")
+    if requested == "bf16":
+        cuda = device.startswith("cuda")
+        if not (torch.cuda.is_bf16_supported() if cuda else torch.ops.mkldnn._is_mkldnn_bf16_supported()):
+            raise UsageError(f"--precision bf16: {device} has no bfloat16 support in torch; use fp32")
+    return requested
+
+
 def device_name(device: str) -> str:
     import torch
 

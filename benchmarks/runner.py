@@ -14,6 +14,7 @@ record.
 
 from __future__ import annotations
 
+import dataclasses
 import datetime
 import json
 import os
@@ -64,6 +65,7 @@ class RunConfig:
     dr: bool = False  # domain randomisation
     eval_dataset: str | None = None  # test on another benchmark dataset's test splits (same kind)
     threads: int | None = None  # torch CPU threads; default: the task kind's (`Task.default_threads`)
+    precision: str = "fp32"  # fp32 | bf16 | auto (bf16 where the device has it natively)
 
     def flags(self) -> dict[str, bool]:
         return {f: bool(getattr(self, f)) for f in STUDY_FLAGS}
@@ -72,6 +74,7 @@ class RunConfig:
         """``out/<method>[,key=value...][+flag...]/<dataset>-<preset>``: variants never share files."""
         variant = "".join(f",{k}={v}" for k, v in sorted(self.hparams.items()))
         variant += "".join(f"+{f}" for f, on in self.flags().items() if on)
+        variant += f"@{self.precision}" if self.precision != "fp32" else ""
         data = self.dataset + (f"-on-{self.eval_dataset}" if self.eval_dataset else "")
         return Path(self.out) / f"{self.method}{variant}" / f"{data}-{self.preset}"
 
@@ -167,10 +170,21 @@ class Prepared:
     eval_every: int
     threads: int | None
     eval_bench: BenchmarkDataset | None
+    device: str
+    precision: str  # fp32 | bf16, "auto" resolved
+    hparams: dict[str, Any]  # what the method is built with: the registry's, the command line's, the plan's
+    every_hparam: dict[str, Any]  # every hyperparameter, defaults included (the record and checkpoint)
+    done: bool = False  # the record exists (with resume: nothing to do)
+
+    def run_config(self) -> dict[str, Any]:
+        """What a checkpoint must agree on to be resumed, besides the hyperparameters."""
+        return {"steps": self.steps, "eval_every": self.eval_every, "precision": self.precision,
+                **self.plan.config}
 
 
-def prepare(cfg: RunConfig) -> Prepared:
-    """Every usage error of ``cfg`` that needs no data (`mvbench run` checks all its runs first)."""
+def prepare(cfg: RunConfig, resume: bool = False) -> Prepared:
+    """Every usage error of ``cfg`` that needs no data (`mvbench run` checks all its runs first),
+    the existing record and checkpoint included."""
     bench = DATASETS.get(cfg.dataset)
     entry = METHODS.get(cfg.method)
     if cfg.method not in methods_for(cfg.dataset):
@@ -178,6 +192,10 @@ def prepare(cfg: RunConfig) -> Prepared:
     steps = entry.preset_steps.get(cfg.preset, entry.steps) if cfg.steps is None else cfg.steps
     if steps < 1:
         raise UsageError(f"--steps must be at least 1, got {steps}")
+    if cfg.seed < 0:
+        raise UsageError(f"a seed must be an integer >= 0, got {cfg.seed}")
+    if cfg.workers < 0:
+        raise UsageError(f"--workers must be at least 0 (0: load batches in this process), got {cfg.workers}")
     task_class = TASKS.get(bench.kind)
     options_of(task_class, bench)
     threads = cfg.threads if cfg.threads is not None else task_class.default_threads
@@ -190,15 +208,60 @@ def prepare(cfg: RunConfig) -> Prepared:
         raise UsageError(f"--eval-dataset {cfg.eval_dataset} is a {eval_bench.kind} dataset; a run on "
                          f"{cfg.dataset} evaluates on another {bench.kind} dataset")
     eval_every = cfg.eval_every or max(1, steps // 10)
-    return Prepared(bench, entry, method_class, task_class, plan, steps, eval_every, threads, eval_bench)
+    if eval_every < 1:
+        raise UsageError(f"--eval-every must be at least 1, got {eval_every}")
+    device = environment.resolve_device(cfg.device)
+    precision = environment.resolve_precision(cfg.precision, device)
+    cfg = dataclasses.replace(cfg, precision=precision)
+    hparams = {**entry.defaults.get(cfg.dataset, {}), **cfg.hparams, **plan.hparams}
+    every_hparam = _plain({**method_class.defaults, **hparams})
+    prepared = Prepared(bench, entry, method_class, task_class, plan, steps, eval_every, threads, eval_bench,
+                        device, precision, hparams, every_hparam)
+    record = cfg.record_path()
+    if record.exists():
+        if not resume:
+            raise UsageError(f"{record} exists; delete it or pass --resume")
+        try:
+            done = load_record(record)
+        except RecordError as exc:
+            raise UsageError(f"{record}: {exc}; delete it to run again") from exc
+        if done.steps != steps:
+            raise UsageError(f"{record} is a run of {done.steps} steps, not {steps}; delete it to run again")
+        _check_hparams(record, done.config, every_hparam, method_class.defaults)
+        return dataclasses.replace(prepared, done=True)
+    last = cfg.checkpoint_dir() / "last.pt"
+    if resume and last.exists():
+        _check_checkpoint(last, prepared)
+    return prepared
+
+
+def _check_checkpoint(last: Path, prepared: Prepared) -> None:
+    """Refuse to resume a checkpoint made with another configuration, naming what differs."""
+    try:
+        state = torch.load(last, weights_only=True)["state"]
+    except Exception as exc:  # noqa: BLE001  (a truncated or foreign file)
+        raise UsageError(f"{last} cannot be read ({type(exc).__name__}); delete it to start again") from exc
+    if "hparams" in state:  # older checkpoints do not say
+        _check_hparams(last, state["hparams"], prepared.every_hparam, prepared.method_class.defaults)
+    saved = state.get("run", {})
+    for key, value in prepared.run_config().items():
+        if key in saved and _plain(saved[key]) != _plain(value):
+            raise UsageError(f"{last} is a run with {key} {saved[key]!r}, not {value!r}; pass the same "
+                             "options to resume it, or delete its folder to start again")
+    if state["step"] > prepared.steps:
+        raise UsageError(f"{last} is at step {state['step']}, past --steps {prepared.steps}; pass the "
+                         "same --steps to resume it, or delete its folder to start again")
 
 
 def run(cfg: RunConfig, resume: bool = False, log=print, progress=None) -> Path:
     """Train, select, evaluate and write the result record; returns the record's path."""
-    prepared = prepare(cfg)
-    device = environment.resolve_device(cfg.device)
+    prepared = prepare(cfg, resume)
+    cfg = dataclasses.replace(cfg, precision=prepared.precision)  # its folder names what ran
+    if prepared.done:
+        log(f"{cfg.record_path()} exists; nothing to resume")
+        return cfg.record_path()
     with _torch_threads(prepared.threads):
-        return _run(cfg, prepared, device, resume, log, progress)
+        return _run(cfg, prepared, prepared.device, resume, log, progress)
 
 
 def _plain(value: Any) -> Any:
@@ -233,22 +296,8 @@ def _run(cfg: RunConfig, prepared: Prepared, device: str, resume: bool, log, pro
     bench, entry, method_class, plan = prepared.bench, prepared.entry, prepared.method_class, prepared.plan
     steps, eval_every, eval_bench = prepared.steps, prepared.eval_every, prepared.eval_bench
     ckpt_dir = cfg.checkpoint_dir()
-    if cfg.record_path().exists() and not resume:
-        raise UsageError(f"{cfg.record_path()} exists; delete it or pass --resume")
     defaults = {**method_class.defaults, **entry.defaults.get(cfg.dataset, {})}
-    hparams = {**entry.defaults.get(cfg.dataset, {}), **cfg.hparams, **plan.hparams}
-    every_hparam = _plain({**method_class.defaults, **hparams})  # what the record and checkpoint hold
-    if cfg.record_path().exists():  # and resume: a finished run is done
-        try:
-            done = load_record(cfg.record_path())
-        except RecordError as exc:
-            raise UsageError(f"{cfg.record_path()}: {exc}; delete it to run again") from exc
-        if done.steps != steps:
-            raise UsageError(f"{cfg.record_path()} is a run of {done.steps} steps, not {steps}; "
-                             "delete it to run again")
-        _check_hparams(cfg.record_path(), done.config, every_hparam, method_class.defaults)
-        log(f"{cfg.record_path()} exists; nothing to resume")
-        return cfg.record_path()
+    hparams, every_hparam = prepared.hparams, prepared.every_hparam
 
     dataset = ensure_dataset(bench, cfg.preset, log)
     eval_data = ensure_dataset(eval_bench, cfg.preset, log) if eval_bench is not None else None
@@ -258,7 +307,7 @@ def _run(cfg: RunConfig, prepared: Prepared, device: str, resume: bool, log, pro
     spec = task.spec
     torch.manual_seed(cfg.seed)
     try:
-        method: Method = method_class(spec, hparams, cfg.seed, device)
+        method: Method = method_class(spec, hparams, cfg.seed, device, precision=prepared.precision)
     except ValueError as exc:  # an unknown or invalid hyperparameter
         raise UsageError(f"{cfg.method}: {exc}") from exc
     info = task.metric_info()
@@ -267,15 +316,15 @@ def _run(cfg: RunConfig, prepared: Prepared, device: str, resume: bool, log, pro
 
     # validation: [step, headline on val_ic] at every validation, the record's "validation" curve
     state: dict[str, Any] = {"step": 0, "best_score": None, "best_step": None, "train_seconds": 0.0,
-                             "validation": [], "hparams": every_hparam}
+                             "validation": [], "hparams": every_hparam, "run": _plain(prepared.run_config())}
     last, best = ckpt_dir / "last.pt", ckpt_dir / "best.pt"
     if resume and last.exists():
         saved = torch.load(last, weights_only=True)
         method.load_state_dict(saved["method"])
         torch.set_rng_state(saved["torch_rng"])
-        state = {"validation": [], **saved["state"]}  # older checkpoints hold no curve
-        if "hparams" in state:  # nor their hyperparameters
-            _check_hparams(last, state["hparams"], every_hparam, method_class.defaults)
+        # older checkpoints hold no curve, hyperparameters or run config (`_check_checkpoint`)
+        state = {"validation": [], "hparams": every_hparam, "run": _plain(prepared.run_config()),
+                 **saved["state"]}
         log(f"resuming {cfg.method} on {cfg.dataset} seed {cfg.seed} at step {state['step']}")
     ckpt_dir.mkdir(parents=True, exist_ok=True)
 
@@ -336,6 +385,7 @@ def _run(cfg: RunConfig, prepared: Prepared, device: str, resume: bool, log, pro
         "preset": cfg.preset, "fingerprint": dataset.card.fingerprint,
         "seed": cfg.seed, "config": {**method.hparams, "steps": steps, "eval_every": eval_every,
                                      "best_step": state["best_step"], "threads": torch.get_num_threads(),
+                                     "precision": prepared.precision,
                                      **plan.config, **task.record_config},
         "steps": steps, "metrics": metrics, "headline": bench.headline, "metric_info": metric_info,
         "train_seconds": round(state["train_seconds"], 3),
@@ -345,7 +395,7 @@ def _run(cfg: RunConfig, prepared: Prepared, device: str, resume: bool, log, pro
         "date": datetime.datetime.now(datetime.UTC).isoformat(timespec="seconds"),
         "created_by": f"mvsuite {environment.versions().get('mvsuite', '?')}",
         "label": run_label(cfg.method, method_class.describe, method.hparams, defaults, cfg.hparams,
-                           flags_on),
+                           flags_on, prepared.precision),
         **extras,
     }
     cfg.record_path().parent.mkdir(parents=True, exist_ok=True)

@@ -7,6 +7,12 @@ records with that split report. A cell is the mean ± sample standard deviation 
 and the mean alone for a single seed (whose spread is unknown, not zero); the best mean of each
 column is bold. Numbers in a column share one number of decimals: enough for three significant
 digits of the largest mean, at least two.
+
+The CSV is safe to open in a spreadsheet: a text cell that a spreadsheet would run as a formula
+(it starts with ``=``, ``+``, ``-`` or ``@``, after any leading whitespace, or with a tab or a
+carriage return) gets a leading ``'``, as OWASP's advice on CSV injection has it, so that
+``=HYPERLINK(...)`` shows as text. Numeric columns (mean, std, n) are numbers this module formats
+itself and are written as they are: a negative mean stays ``-0.25``, a number, not text.
 """
 
 from __future__ import annotations
@@ -245,13 +251,26 @@ def markdown_table(table: Table) -> str:
     return "\n".join(lines)
 
 
+# what makes a spreadsheet read a cell as a formula (OWASP, "CSV Injection")
+_FORMULA_START = ("=", "+", "-", "@")
+_FORMULA_WHITESPACE = ("\t", "\r")
+
+
+def spreadsheet_text(text: str) -> str:
+    """``text`` as a CSV cell that a spreadsheet shows as text, never runs: ``'`` in front of a cell
+    that would start a formula (see the module docstring)."""
+    if text.startswith(_FORMULA_WHITESPACE) or text.lstrip().startswith(_FORMULA_START):
+        return "'" + text
+    return text
+
+
 CSV_FIELDS = ("dataset", "preset", "fingerprint", "method", "method_version", "split", "metric", "label",
               "higher_is_better", "mean", "std", "n", "row")  # label: the metric's; row: the table row's
 
 
 def csv_text(table: Table) -> str:
     """One line per (method, column) with the raw mean, std and n (floats at full precision; std is
-    empty for one seed)."""
+    empty for one seed); text cells pass through :func:`spreadsheet_text`."""
     buf = io.StringIO()
     writer = csv.writer(buf, lineterminator="\n")
     writer.writerow(CSV_FIELDS)
@@ -259,7 +278,9 @@ def csv_text(table: Table) -> str:
         for col, cell in zip(table.columns, row.cells, strict=True):
             if cell is None:
                 continue
-            writer.writerow([table.dataset, table.preset, table.fingerprint, row.method, row.method_version,
-                             col.split, col.metric, col.label, str(col.higher_is_better).lower(),
-                             repr(cell.mean), "" if cell.n == 1 else repr(cell.std), cell.n, row.name])
+            text = (table.dataset, table.preset, table.fingerprint, row.method, row.method_version,
+                    col.split, col.metric, col.label)
+            writer.writerow([*map(spreadsheet_text, text), str(col.higher_is_better).lower(),
+                             repr(cell.mean), "" if cell.n == 1 else repr(cell.std), cell.n,
+                             spreadsheet_text(row.name)])
     return buf.getvalue()

@@ -1,16 +1,21 @@
 """Which result records may enter the tables, and why the others may not (one reason each).
 
 The caller supplies what the registry knows (method names and pinned fingerprints), so this module
-stays free of ``benchmarks``. Records are judged in the order given; a duplicate or inconsistent
-record is the later one, and its reason names the earlier file.
+stays free of ``benchmarks``; what each metric name means (its direction and range) is declared in
+:mod:`leaderboard.metrics`. Records are judged in the order given; a duplicate or inconsistent
+record is the later one, and its reason names the earlier file. Which test splits a table shows
+does not depend on the order: every split that some record of the table has (among those citing
+the pinned data), so a record without one of them is incomplete wherever it comes.
 """
 
 from __future__ import annotations
 
 import math
-from collections.abc import Iterable
+from collections.abc import Iterable, Iterator
 
+from leaderboard.metrics import METRICS
 from leaderboard.records import RecordError, ResultRecord
+from leaderboard.tables import table_dataset
 
 TEST_SPLITS = ("test_ic", "test_cc")
 
@@ -25,20 +30,24 @@ def validate(records_with_paths: Iterable[tuple[str, ResultRecord | Exception]],
     preset) to the registry's fingerprint. A record is rejected for the first of: unreadable or bad
     schema; unknown method; unknown (dataset, preset); fingerprint other than the pinned one (of the
     test dataset too, for a record tested on another one);
-    non-finite metric values (curves and clustering scores included), or the headline missing from
-    a test split it has; a headline, metric description, number of evaluation draws or method
-    version that disagrees with an accepted record of the same table (or method); a seed already
-    accepted for the same table row (method and label) on the same (dataset, preset).
+    non-finite metric values (curves, per-category metrics and clustering scores included), or the
+    headline missing from a test split it has; a metric that :mod:`leaderboard.metrics` does not
+    declare, a ``metric_info`` direction other than the declared one, or a value outside the
+    declared range; a test split missing that another record of the same table has; a headline,
+    metric description, number of evaluation draws or method version that disagrees with an
+    accepted record of the same table (or method); a seed already accepted for the same table row
+    (method and label) on the same (dataset, preset).
     """
+    items = [(str(path), item) for path, item in records_with_paths]
+    shown = _shown_splits(items, known_methods, pinned)
     accepted: list[ResultRecord] = []
     rejected: list[tuple[str, str]] = []
     seeds: dict[tuple[str, str, str, str, int], str] = {}
     tables: dict[tuple[str, str], tuple[str, ResultRecord]] = {}
     methods: dict[tuple[str, str, str], tuple[str, ResultRecord]] = {}
-    for path, item in records_with_paths:
-        path = str(path)
+    for path, item in items:
         reason = (_schema(item) or _known(item, known_methods, pinned) or _finite(item)
-                  or _consistent(item, tables, methods))
+                  or _declared(item) or _complete(item, shown) or _consistent(item, tables, methods))
         if reason is None:
             row = item.label or item.method
             seed_key = (item.method, row, item.dataset, item.preset, item.seed)
@@ -84,25 +93,79 @@ def _known(record: ResultRecord, known_methods: set[str], pinned: dict[tuple[str
     return None
 
 
-def _finite(record: ResultRecord) -> str | None:
+def _values(record: ResultRecord) -> Iterator[tuple[str, str, float]]:
+    """(where, metric, value) for every number a table or plot can show, in a fixed order."""
     for split in sorted(record.metrics):
         for metric, value in sorted(record.metrics[split].items()):
-            if not math.isfinite(value):
-                return f"non-finite metric {split}.{metric} = {value}"
+            yield f"{split}.{metric}", metric, value
+    for split in sorted(record.per_category):
+        for category, values in sorted(record.per_category[split].items()):
+            for metric, value in sorted(values.items()):
+                yield f"per_category.{split}.{category}.{metric}", metric, value
     for name, curve in sorted(record.curves.items()):
         for split, values in sorted(curve["splits"].items()):
-            if not all(math.isfinite(v) for v in values):
-                return f"non-finite value in curves.{name}.{split}"
+            for i, value in enumerate(values):
+                yield f"curves.{name}.{split}[{i}]", curve["metric"], value
     if record.clustering is not None:
         for score, value in sorted(record.clustering["scores"].items()):
-            if not math.isfinite(value):
-                return f"non-finite clustering score {score} = {value}"
+            yield f"clustering.scores.{score}", score, value
+
+
+def _finite(record: ResultRecord) -> str | None:
+    for where, _, value in _values(record):
+        if not math.isfinite(value):
+            return f"non-finite metric {where} = {value}"
     present = [s for s in TEST_SPLITS if s in record.metrics]
     if not present:
         return "missing metrics: no test split (test_ic or test_cc)"
     for split in present:
         if record.headline not in record.metrics[split]:
             return f"missing metric: headline {record.headline!r} not in {split}"
+    return None
+
+
+def _declared(record: ResultRecord) -> str | None:
+    # metric_info describes every metric the record holds (the schema checks it), so checking its
+    # names covers the metrics, curves, per-category metrics and clustering scores
+    for metric, info in sorted(record.metric_info.items()):
+        if metric not in METRICS:
+            return f"undeclared metric {metric!r} (leaderboard/metrics.py gives no direction or range for it)"
+        if info["higher_is_better"] != METRICS[metric].higher_is_better:
+            return (f"metric_info says {metric} is {_better(info['higher_is_better'])}, but it is declared "
+                    f"{_better(METRICS[metric].higher_is_better)}")
+    for where, metric, value in _values(record):
+        if not METRICS[metric].contains(value):
+            return f"impossible metric {where} = {value}: {metric} is {METRICS[metric].range_text}"
+    return None
+
+
+def _better(higher: bool) -> str:
+    return "higher-is-better" if higher else "lower-is-better"
+
+
+def _table_key(record: ResultRecord) -> tuple[str, str]:
+    return table_dataset(record), record.preset
+
+
+def _shown_splits(items: list[tuple[str, ResultRecord | Exception]], known_methods: set[str],
+                  pinned: dict[tuple[str, str], str]) -> dict[tuple[str, str], dict[str, str]]:
+    """table -> {test split: the first file that has it} over the records that cite pinned data."""
+    shown: dict[tuple[str, str], dict[str, str]] = {}
+    for path, item in items:
+        if _schema(item) is None and _known(item, known_methods, pinned) is None:
+            splits = shown.setdefault(_table_key(item), {})
+            for split in TEST_SPLITS:
+                if split in item.metrics:
+                    splits.setdefault(split, path)
+    return shown
+
+
+def _complete(record: ResultRecord, shown: dict[tuple[str, str], dict[str, str]]) -> str | None:
+    having = shown[_table_key(record)]
+    for split in TEST_SPLITS:
+        if split in having and split not in record.metrics:
+            dataset, preset = _table_key(record)
+            return f"missing split {split}, which the {dataset}/{preset} table shows (from {having[split]})"
     return None
 
 

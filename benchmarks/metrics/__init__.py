@@ -2,7 +2,9 @@
 
 ``METRICS`` maps the names used in result records and tables to those functions, as lazy
 ``"module:attr"`` references, so importing this package imports neither torch nor scikit-learn.
-``HIGHER_IS_BETTER`` says, for each name, which way is better.
+``HIGHER_IS_BETTER`` says, for each name, which way is better: it is read from
+``leaderboard.metrics``, the one declaration of each metric's direction and valid range, which the
+leaderboard checks records against. A new metric is declared there first.
 
 Errors and losses return one value per sample (a table reports their mean over a split);
 accuracies and rates return a fraction over the samples given. Units: metres, pixels, and
@@ -21,53 +23,55 @@ from collections.abc import Callable
 from typing import Any
 
 from generators.registry import Registry
+from leaderboard.metrics import METRICS as DECLARED
 
 METRICS: Registry[Callable[..., Any]] = Registry("metric")
 
 _PACKAGE = "benchmarks.metrics"
 
-# name -> (module:function, higher is better)
-_TABLE: dict[str, tuple[str, bool]] = {
+# name -> module:function (direction and range: leaderboard.metrics)
+_TABLE: dict[str, str] = {
     # pose (metres; accuracies are fractions)
-    "add": ("pose:add", False),
-    "add_s": ("pose:add_s", False),
-    "add_or_add_s": ("pose:add_or_adds", False),
-    "add_acc_0.1": ("pose:add_s_acc_01", True),  # the same thresholding, on ADD errors
-    "add_s_acc_0.1": ("pose:add_s_acc_01", True),
-    "add_or_add_s_acc_0.1": ("pose:add_s_acc_01", True),  # on ADD(-S) errors
-    "kp_l1": ("pose:keypoint_offset_l1", False),
-    "add_s_acc_0.3": ("pose:add_s_acc_03", True),
-    "rot_err_deg": ("pose:rotation_error_deg", False),
-    "trans_err": ("pose:translation_error", False),
-    "5deg2cm": ("pose:accuracy_5deg_2cm", True),
-    "5deg5cm": ("pose:accuracy_5deg_5cm", True),
-    "10deg5cm": ("pose:accuracy_10deg_5cm", True),
+    "add": "pose:add",
+    "add_s": "pose:add_s",
+    "add_or_add_s": "pose:add_or_adds",
+    "add_acc_0.1": "pose:add_s_acc_01",  # the same thresholding, on ADD errors
+    "add_s_acc_0.1": "pose:add_s_acc_01",
+    "add_or_add_s_acc_0.1": "pose:add_s_acc_01",  # on ADD(-S) errors
+    "kp_l1": "pose:keypoint_offset_l1",
+    "add_s_acc_0.3": "pose:add_s_acc_03",
+    "rot_err_deg": "pose:rotation_error_deg",
+    "trans_err": "pose:translation_error",
+    "5deg2cm": "pose:accuracy_5deg_2cm",
+    "5deg5cm": "pose:accuracy_5deg_5cm",
+    "10deg5cm": "pose:accuracy_10deg_5cm",
     # angles
-    "angular_err_deg": ("angles:angular_error_deg", False),
-    "cos_sin_loss": ("angles:cos_sin_loss", False),
-    "quat_loss": ("angles:quaternion_loss", False),
+    "angular_err_deg": "angles:angular_error_deg",
+    "cos_sin_loss": "angles:cos_sin_loss",
+    "quat_loss": "angles:quaternion_loss",
     # positions (pixels)
-    "pixel_err": ("positions:pixel_error", False),
+    "pixel_err": "positions:pixel_error",
     # plain regression (Pascal1D's normalised azimuth)
-    "mse": ("regression:squared_error", False),
+    "mse": "regression:squared_error",
     # segmentation and clustering
-    "ari": ("clustering:ari", True),
-    "fg_ari": ("clustering:fg_ari", True),
-    "cluster_ari": ("clustering:cluster_ari", True),
-    "mutual_info": ("clustering:mutual_information", True),
-    "silhouette": ("clustering:silhouette", True),
-    "calinski_harabasz": ("clustering:calinski_harabasz", True),
-    "davies_bouldin": ("clustering:davies_bouldin", False),
+    "ari": "clustering:ari",
+    "fg_ari": "clustering:fg_ari",
+    "cluster_ari": "clustering:cluster_ari",
+    "mutual_info": "clustering:mutual_information",
+    "silhouette": "clustering:silhouette",
+    "calinski_harabasz": "clustering:calinski_harabasz",
+    "davies_bouldin": "clustering:davies_bouldin",
     # images
-    "psnr": ("images:psnr", True),
-    "ssim": ("images:ssim", True),
+    "psnr": "images:psnr",
+    "ssim": "images:ssim",
     # grasping
-    "grasp_error_rate": ("grasping:grasp_error_rate", False),
-    "grasp_accuracy": ("grasping:grasp_accuracy", True),
+    "grasp_error_rate": "grasping:grasp_error_rate",
+    "grasp_accuracy": "grasping:grasp_accuracy",
 }
 
-HIGHER_IS_BETTER: dict[str, bool] = {name: higher for name, (_, higher) in _TABLE.items()}
+# a KeyError here is a metric without a declared direction and range
+HIGHER_IS_BETTER: dict[str, bool] = {name: DECLARED[name].higher_is_better for name in _TABLE}
 
-for _name, (_reference, _) in _TABLE.items():
+for _name, _reference in _TABLE.items():
     METRICS.register(_name, f"{_PACKAGE}.{_reference}")
 del _name, _reference

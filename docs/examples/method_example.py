@@ -21,8 +21,8 @@ class KernelRegression(Method):
     defaults: dict[str, Any] = {"dim": 32, "pool": 4, "temperature": 0.1, "lr": 1e-3}
 
     def __init__(self, spec: TaskSpec, hparams: dict[str, Any] | None = None, seed: int = 0,
-                 device: str = "cpu") -> None:
-        super().__init__(spec, hparams, seed, device)  # checks hparams, merges them into defaults
+                 device: str = "cpu", precision: str = "fp32") -> None:
+        super().__init__(spec, hparams, seed, device, precision)  # checks hparams, merges them into defaults
         if spec.label_kind != "vector":
             raise ValueError(f"{self.name} averages labels: it takes vector labels, not {spec.label_kind}")
         pool = self.hparams["pool"]

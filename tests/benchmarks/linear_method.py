@@ -19,8 +19,8 @@ class LinearMethod(Method):
     version = "0.1.0"
     defaults = {"lr": 1e-2, "sigterm_at": -1}
 
-    def __init__(self, spec, hparams=None, seed=0, device="cpu"):
-        super().__init__(spec, hparams, seed, device)
+    def __init__(self, spec, hparams=None, seed=0, device="cpu", precision="fp32"):
+        super().__init__(spec, hparams, seed, device, precision)
         c = spec.input_shape[0]
         self.net = torch.nn.Sequential(
             torch.nn.Dropout(0.2), torch.nn.Linear(c * 16 + spec.label_dim, spec.label_dim)

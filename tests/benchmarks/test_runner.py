@@ -1,5 +1,6 @@
 """The runner end to end on the toy benchmark: generation on demand, records, resume."""
 
+import dataclasses
 import json
 import shutil
 
@@ -244,3 +245,46 @@ def test_model_selection_breaks_headline_ties_with_the_tiebreak_metric():
     assert not _better_checkpoint((0.0, 0.1), (0.1, 0.2), up_down)
     assert not _better_checkpoint((0.5, None), (0.5, None), (True, True))  # no tiebreak: the first wins
     assert DATASETS.get("mcms-occlusion").tiebreak == "add_or_add_s"
+
+
+def test_resume_refuses_a_checkpoint_of_another_step_budget_naming_the_field(tmp_path, monkeypatch):
+    monkeypatch.setenv("MVSUITE_HOME", str(tmp_path / "home"))
+    cut = RunConfig("linear-test", "toy", steps=6, eval_every=2, out=str(tmp_path / "runs"),
+                    hparams={"sigterm_at": 5})
+    with pytest.raises(Interrupted, match="step 5"):
+        run(cut, log=lambda m: None)
+    for changes, field in (({"steps": 4}, "steps 6, not 4"), ({"steps": 8}, "steps 6, not 8"),
+                           ({"eval_every": 3}, "eval_every 2, not 3")):
+        other = dataclasses.replace(cut, **changes)
+        with pytest.raises(UsageError, match=field):
+            run(other, resume=True, log=lambda m: None)
+    assert not cut.record_path().exists()
+    record = json.loads(run(cut, resume=True, log=lambda m: None).read_text())  # the same options: fine
+    assert record["steps"] == 6 and record["curves"]["validation"]["x"] == [2, 4, 6]
+
+
+def test_precision_is_part_of_the_run_its_record_and_its_label(tmp_path, monkeypatch):
+    monkeypatch.setenv("MVSUITE_HOME", str(tmp_path / "home"))
+    plain = run(RunConfig("linear-test", "toy", steps=2, out=str(tmp_path / "runs")), log=lambda m: None)
+    bf16 = run(RunConfig("linear-test", "toy", steps=2, out=str(tmp_path / "runs"), precision="bf16"),
+               log=lambda m: None)
+    a, b = json.loads(plain.read_text()), json.loads(bf16.read_text())
+    assert a["config"]["precision"] == "fp32" and b["config"]["precision"] == "bf16"
+    assert a["label"] == "linear-test" and b["label"] == "linear-test (bf16)"
+    assert plain.parent != bf16.parent and bf16.parent.parent.name == "linear-test@bf16"
+    with pytest.raises(UsageError, match="--precision must be"):
+        run(RunConfig("linear-test", "toy", out=str(tmp_path / "r"), precision="fp16"), log=lambda m: None)
+    auto = RunConfig("linear-test", "toy", steps=2, out=str(tmp_path / "auto"), precision="auto")
+    record = json.loads(run(auto, log=lambda m: None).read_text())
+    from benchmarks.environment import native_bf16
+
+    assert record["config"]["precision"] == ("bf16" if native_bf16("cpu") else "fp32")
+
+
+def test_negative_seeds_and_workers_are_usage_errors_before_anything_is_written(tmp_path):
+    for cfg in (RunConfig("linear-test", "toy", seed=-1, out=str(tmp_path)),
+                RunConfig("linear-test", "toy", workers=-1, out=str(tmp_path)),
+                RunConfig("linear-test", "toy", eval_every=-2, out=str(tmp_path))):
+        with pytest.raises(UsageError):
+            run(cfg, log=lambda m: None)
+    assert not any(tmp_path.iterdir())

@@ -8,8 +8,8 @@ from leaderboard.records import ResultRecord
 
 FINGERPRINT = "0123456789abcdef" * 4
 OTHER_FINGERPRINT = "f" * 64
-METRIC_INFO = {"add_01": {"higher_is_better": True, "label": "ADD-0.1d (%)"},
-               "rot_err": {"higher_is_better": False, "label": "rot. err (°)"}}
+METRIC_INFO = {"psnr": {"higher_is_better": True, "label": "PSNR (dB)"},
+               "rot_err_deg": {"higher_is_better": False, "label": "rot. err (°)"}}
 PINNED = {("distractor", "tiny"): FINGERPRINT}
 KNOWN = {"context-mean", "cnp", "maml"}
 
@@ -20,9 +20,9 @@ def make_record(method: str = "context-mean", seed: int = 0, ic: float = 50.0, c
         method=method, method_version="1", dataset="distractor", recipe="distractor", recipe_version="2",
         variant=None, preset="tiny", fingerprint=FINGERPRINT, seed=seed,
         config={"lr": 0.001, "hidden": [64, 64]}, steps=100,
-        metrics={"val_ic": {"add_01": ic, "rot_err": err}, "test_ic": {"add_01": ic, "rot_err": err},
-                 "test_cc": {"add_01": cc, "rot_err": 2 * err}},
-        headline="add_01", metric_info=METRIC_INFO, train_seconds=12.5, eval_seconds=1.25, device="cpu",
+        metrics={"val_ic": {"psnr": ic, "rot_err_deg": err}, "test_ic": {"psnr": ic, "rot_err_deg": err},
+                 "test_cc": {"psnr": cc, "rot_err_deg": 2 * err}},
+        headline="psnr", metric_info=METRIC_INFO, train_seconds=12.5, eval_seconds=1.25, device="cpu",
         hardware="16 cores, test CPU", software={"python": "3.11.7", "mvsuite": "0.1.0"},
         git_commit="f9bb232", date="2025-01-02T03:04:05+00:00", created_by="mvsuite 0.1.0",
         label=method)

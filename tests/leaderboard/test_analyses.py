@@ -18,7 +18,7 @@ CLUSTER_INFO = {"cluster_ari": {"higher_is_better": True, "label": "ARI"},
 
 def curve(ic, cc=None, x=(1, 2, 3)):
     splits = {"test_ic": list(ic)} | ({"test_cc": list(cc)} if cc is not None else {})
-    return {"context_size": {"metric": "add_01", "x": list(x), "splits": splits}}
+    return {"context_size": {"metric": "psnr", "x": list(x), "splits": splits}}
 
 
 def with_analyses(label="cnp (max) + DA", seed=0, ic=(10.0, 20.0, 30.0), ari=0.5, dbi=1.0, **kw):
@@ -48,7 +48,7 @@ def _edit(change):
     (lambda d: d["curves"]["context_size"].update(x=[1, 2.5, 3]), "expected an integer, got a number"),
     (lambda d: d["curves"]["context_size"]["splits"].update(test_ic=[1.0]), "1 values for 3 points of x"),
     (lambda d: d["curves"]["context_size"]["splits"].update(test=[1.0, 2.0, 3.0]), "unknown split 'test'"),
-    (lambda d: d["curves"]["context_size"].update(metric="psnr"), "metric 'psnr' not in metric_info"),
+    (lambda d: d["curves"]["context_size"].update(metric="ssim"), "metric 'ssim' not in metric_info"),
     (lambda d: d["curves"]["context_size"].pop("x"), "expected exactly the keys metric, splits, x"),
     (lambda d: d["clustering"]["scores"].update(silhouette=0.3), "silhouette not in metric_info"),
     (lambda d: d["clustering"].update(tasks=-1), "field 'clustering.tasks': must not be negative"),
@@ -68,8 +68,9 @@ def test_validation_rejects_non_finite_curves_and_scores_and_keeps_variants_of_o
     accepted, rejected = validate(records, KNOWN, PINNED)
     assert [r.label for r in accepted] == ["cnp (max) + DA", "cnp (max)"]  # same method and seed, two rows
     assert [(p, reason.split(" (")[0]) for p, reason in rejected] == [
-        ("c.json", "duplicate seed 0 for cnp"), ("d.json", "non-finite value in curves.context_size.test_cc"),
-        ("e.json", "non-finite clustering score cluster_ari = inf")]
+        ("c.json", "duplicate seed 0 for cnp"),
+        ("d.json", "non-finite metric curves.context_size.test_cc[1] = nan"),
+        ("e.json", "non-finite metric clustering.scores.cluster_ari = inf")]
 
 
 def test_rows_are_named_by_label_and_clustering_has_its_own_table():
@@ -89,7 +90,7 @@ def test_curves_average_seeds_per_point_and_render_as_a_table_and_a_plot():
     records = [with_analyses(seed=0, ic=(10.0, 20.0, 30.0)), with_analyses(seed=1, ic=(12.0, 22.0, 32.0)),
                make_record("maml", label="maml (head)", curves=curve((5.0, 6.0), x=(1, 2)))]
     [cs] = build_curves(records)
-    assert cs.x == (1, 2, 3) and cs.title == "ADD-0.1d (%) against context size K"
+    assert cs.x == (1, 2, 3) and cs.title == "PSNR (dB) against context size K"
     assert [(line.name, line.n) for line in cs.lines] == [
         ("cnp (max) + DA · IC", 2), ("cnp (max) + DA · CC", 2), ("maml (head) · IC", 1)]
     assert cs.lines[0].values == (11.0, 21.0, 31.0) and cs.lines[2].values == (5.0, 6.0, None)
@@ -106,7 +107,7 @@ def test_report_writes_a_plot_per_curve_set_and_links_it(tmp_path):
     written = write_report([with_analyses(), make_record()], tmp_path)
     assert str(tmp_path / "distractor-tiny-context-size.svg") in written
     readme = (tmp_path / "README.md").read_text()
-    assert "![ADD-0.1d (%) against context size K](distractor-tiny-context-size.svg)" in readme
+    assert "![PSNR (dB) against context size K](distractor-tiny-context-size.svg)" in readme
     assert "### Task representations by category" in readme
     page = (tmp_path / "index.html").read_text()
     assert '<img src="distractor-tiny-context-size.svg"' in page and "task representations" in page
@@ -115,15 +116,15 @@ def test_report_writes_a_plot_per_curve_set_and_links_it(tmp_path):
 def test_the_validation_curve_is_plotted_against_the_training_step(tmp_path):
     def run(seed, values, x):
         return make_record("cnp", seed=seed, label="cnp (max)", curves={
-            "validation": {"metric": "add_01", "x": list(x), "splits": {"val_ic": list(values)}}})
+            "validation": {"metric": "psnr", "x": list(x), "splits": {"val_ic": list(values)}}})
 
     records = [run(0, (30.0, 20.0), (50, 100)), run(1, (34.0, 26.0, 22.0), (50, 100, 150))]
     [cs] = build_curves(records)
-    assert cs.title == "ADD-0.1d (%) against training step" and cs.x == (50, 100, 150)
+    assert cs.title == "PSNR (dB) against training step" and cs.x == (50, 100, 150)
     [line] = cs.lines
     assert line.name == "cnp (max) · val IC" and line.values == (32.0, 23.0, 22.0) and line.n == 2
     written = write_report(records, tmp_path)
     assert str(tmp_path / "distractor-tiny-validation.svg") in written
     readme = (tmp_path / "README.md").read_text()
-    assert "![ADD-0.1d (%) against training step](distractor-tiny-validation.svg)" in readme
+    assert "![PSNR (dB) against training step](distractor-tiny-validation.svg)" in readme
     assert "at each validation during training" in readme and "context samples" not in readme

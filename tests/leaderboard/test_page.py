@@ -27,7 +27,7 @@ def test_readme_headings_tables_and_footers(tmp_path):
     write_report(RECORDS, tmp_path)
     readme = (tmp_path / "README.md").read_text()
     assert readme.index("## distractor · small") < readme.index("## distractor · tiny")
-    assert f"fingerprint `{FINGERPRINT[:12]}` · recipe distractor v2 · headline ADD-0.1d (%)" in readme
+    assert f"fingerprint `{FINGERPRINT[:12]}` · recipe distractor v2 · headline PSNR (dB)" in readme
     assert "[CSV](distractor-tiny.csv)" in readme
     assert ("| context-mean | 3 | 53.00 ± 3.61 | **12.00 ± 2.00** | **42.00 ± 2.65** | **24.00 ± 4.00** |"
             in readme)
@@ -42,12 +42,12 @@ def test_csv_parses_back_to_the_raw_means_stds_and_n(tmp_path):
     assert tuple(rows[0]) == CSV_FIELDS
     assert len(rows) == 8  # 2 methods x 4 columns
     cell = next(r for r in rows if r["method"] == "context-mean" and r["split"] == "test_cc"
-                and r["metric"] == "add_01")
+                and r["metric"] == "psnr")
     assert float(cell["mean"]) == 42.0 and float(cell["std"]) == 7 ** 0.5 and int(cell["n"]) == 3
     assert cell["fingerprint"] == FINGERPRINT and cell["higher_is_better"] == "true"
-    assert cell["label"] == "ADD-0.1d (%)" and cell["method_version"] == "1"
+    assert cell["label"] == "PSNR (dB)" and cell["method_version"] == "1"
     err = next(r for r in rows
-               if r["method"] == "cnp" and r["split"] == "test_ic" and r["metric"] == "rot_err")
+               if r["method"] == "cnp" and r["split"] == "test_ic" and r["metric"] == "rot_err_deg")
     assert (float(err["mean"]), err["std"], err["n"]) == (15.0, "", "1")  # one seed: no spread
     assert err["higher_is_better"] == "false"
 
@@ -66,8 +66,8 @@ class _Text(html.parser.HTMLParser):
 
 def test_every_string_is_escaped_in_html_and_markdown(tmp_path):
     evil = "<script>alert('x')</script>"
-    info = {"add_01": {"higher_is_better": True, "label": "<b>ADD</b> & co"},
-            "rot_err": {"higher_is_better": False, "label": "rot"}}
+    info = {"psnr": {"higher_is_better": True, "label": "<b>ADD</b> & co"},
+            "rot_err_deg": {"higher_is_better": False, "label": "rot"}}
     records = [make_record(evil, metric_info=info, variant='"><img src=x>'), make_record(metric_info=info)]
     write_report(records, tmp_path)
     page = (tmp_path / "index.html").read_text()
@@ -134,6 +134,6 @@ def test_a_table_scored_on_several_draws_says_how_many(tmp_path):
     draws = {"lr": 0.001, "eval_draws": 10}
     write_report([make_record(config=draws), make_record(preset="small")], tmp_path)
     readme = (tmp_path / "README.md").read_text()
-    assert "headline ADD-0.1d (%) · test draws per task 10 · [CSV](distractor-tiny.csv)" in readme
+    assert "headline PSNR (dB) · test draws per task 10 · [CSV](distractor-tiny.csv)" in readme
     assert readme.count("test draws per task") == 1  # the one-draw table says nothing
     assert "test draws per task 10" in (tmp_path / "index.html").read_text()

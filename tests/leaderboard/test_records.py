@@ -44,14 +44,14 @@ def test_json_lists_fields_in_schema_order_and_sorts_nested_keys():
 def test_integers_where_floats_belong_are_read_as_floats():
     data = as_dict(make_record())
     data["train_seconds"] = 3
-    data["metrics"]["test_ic"]["add_01"] = 50
+    data["metrics"]["test_ic"]["psnr"] = 50
     record = ResultRecord.from_json(json.dumps(data))
-    assert type(record.train_seconds) is float and type(record.metrics["test_ic"]["add_01"]) is float
+    assert type(record.train_seconds) is float and type(record.metrics["test_ic"]["psnr"]) is float
 
 
 def test_non_finite_metrics_survive_a_round_trip_for_the_validator_to_reject():
     record = make_record(ic=float("nan"))
-    assert math.isnan(ResultRecord.from_json(record.to_json()).metrics["test_ic"]["add_01"])
+    assert math.isnan(ResultRecord.from_json(record.to_json()).metrics["test_ic"]["psnr"])
 
 
 def _edit(change):
@@ -81,15 +81,15 @@ def _edit(change):
     (lambda d: d.update(fingerprint="abc"), "field 'fingerprint': expected 64 lowercase hex"),
     (lambda d: d.update(date="yesterday"), "field 'date': not an ISO 8601 date"),
     (lambda d: d.update(train_seconds=-1), "field 'train_seconds': must be a finite number of seconds"),
-    (lambda d: d["metrics"]["test_ic"].update(add_01="high"),
-     "field 'metrics.test_ic.add_01': expected a number, got a string"),
+    (lambda d: d["metrics"]["test_ic"].update(psnr="high"),
+     "field 'metrics.test_ic.psnr': expected a number, got a string"),
     (lambda d: d["metrics"].update(test=d["metrics"]["test_ic"]), "unknown split 'test'"),
     (lambda d: d["metrics"].update(test_ic=[0.5]), "field 'metrics.test_ic': expected an object, got a list"),
-    (lambda d: d["metric_info"]["add_01"].update(higher_is_better="yes"),
-     "field 'metric_info.add_01.higher_is_better': expected a boolean, got a string"),
-    (lambda d: d["metric_info"]["add_01"].pop("label"), "expected exactly the keys higher_is_better, label"),
-    (lambda d: d["metric_info"].pop("add_01"), "headline 'add_01' has no entry in metric_info"),
-    (lambda d: d["metric_info"].pop("rot_err"), "rot_err not in metric_info"),
+    (lambda d: d["metric_info"]["psnr"].update(higher_is_better="yes"),
+     "field 'metric_info.psnr.higher_is_better': expected a boolean, got a string"),
+    (lambda d: d["metric_info"]["psnr"].pop("label"), "expected exactly the keys higher_is_better, label"),
+    (lambda d: d["metric_info"].pop("psnr"), "headline 'psnr' has no entry in metric_info"),
+    (lambda d: d["metric_info"].pop("rot_err_deg"), "rot_err_deg not in metric_info"),
     (lambda d: d["software"].update(numpy=1), "field 'software.numpy': expected a string, got an integer"),
 ])
 def test_bad_records_are_rejected_with_a_one_line_reason(change, reason):

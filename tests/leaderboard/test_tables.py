@@ -7,16 +7,24 @@ import random
 
 import pytest
 
-from leaderboard.tables import MISSING, build_tables, csv_text, fixed, markdown_escape, markdown_table
+from leaderboard.tables import (
+    MISSING,
+    build_tables,
+    csv_text,
+    fixed,
+    markdown_escape,
+    markdown_table,
+    spreadsheet_text,
+)
 from tests.leaderboard.factory import OTHER_FINGERPRINT, make_record
 
-# context-mean, three seeds: IC add 50, 52, 57 -> mean 53, deviations -3, -1, 4, sample variance 26/2 = 13
-# CC add 40, 41, 45 -> mean 42, variance (4 + 1 + 9)/2 = 7; rot_err 10, 12, 14 -> 12 ± 2, CC (x2) 24 ± 4
+# context-mean, three seeds: IC psnr 50, 52, 57 -> mean 53, deviations -3, -1, 4, sample variance 26/2 = 13
+# CC psnr 40, 41, 45 -> mean 42, variance (4 + 1 + 9)/2 = 7; rot_err_deg 10, 12, 14 -> 12 ± 2, CC (x2) 24 ± 4
 THREE_SEEDS = [
     make_record(seed=s, ic=ic, cc=cc, err=err)
     for s, ic, cc, err in [(0, 50.0, 40.0, 10.0), (1, 52.0, 41.0, 12.0), (2, 57.0, 45.0, 14.0)]
 ]
-# cnp, one seed: better on IC add (higher is better), worse on rot_err (lower is better) and on CC add
+# cnp, one seed: better on IC psnr (higher is better), worse on rot_err_deg (lower is better) and on CC psnr
 ONE_SEED = [make_record("cnp", seed=0, ic=60.0, cc=30.0, err=15.0)]
 
 
@@ -29,23 +37,23 @@ def table_of(records):
 def test_columns_are_ic_then_cc_headline_first():
     table = table_of(THREE_SEEDS + ONE_SEED)
     assert [(c.split, c.metric) for c in table.columns] == [
-        ("test_ic", "add_01"),
-        ("test_ic", "rot_err"),
-        ("test_cc", "add_01"),
-        ("test_cc", "rot_err"),
+        ("test_ic", "psnr"),
+        ("test_ic", "rot_err_deg"),
+        ("test_cc", "psnr"),
+        ("test_cc", "rot_err_deg"),
     ]
     assert [c.heading for c in table.columns] == [
-        "IC ADD-0.1d (%) ↑",
+        "IC PSNR (dB) ↑",
         "IC rot. err (°) ↓",
-        "CC ADD-0.1d (%) ↑",
+        "CC PSNR (dB) ↑",
         "CC rot. err (°) ↓",
     ]
-    assert (table.dataset, table.preset, table.headline) == ("distractor", "tiny", "add_01")
+    assert (table.dataset, table.preset, table.headline) == ("distractor", "tiny", "psnr")
 
 
 def test_the_headline_comes_first_even_when_it_sorts_last():
-    table = table_of([make_record(headline="rot_err")])
-    assert [c.metric for c in table.columns] == ["rot_err", "add_01", "rot_err", "add_01"]
+    table = table_of([make_record(headline="rot_err_deg")])
+    assert [c.metric for c in table.columns] == ["rot_err_deg", "psnr", "rot_err_deg", "psnr"]
 
 
 def test_mean_and_sample_std_over_three_seeds():
@@ -76,7 +84,7 @@ def test_best_mean_is_bold_on_the_right_row_for_both_directions():
     methods = [row.method for row in table.rows]
     assert methods == ["cnp", "context-mean"]
     best = [{methods[i] for i in table.best(j)} for j in range(4)]
-    # IC add: 60 > 53 (higher is better); rot_err: 12 < 15 and 24 < 30 (lower is better); CC add 42 > 30
+    # IC psnr: 60 > 53 (higher is better); rot_err_deg: 12 < 15 and 24 < 30 (lower is better); CC psnr 42 > 30
     assert best == [{"cnp"}, {"context-mean"}, {"context-mean"}, {"context-mean"}]
     lines = markdown_table(table).splitlines()
     assert lines[2] == "| cnp | 1 | **60.00** | 15.00 | 30.00 | 30.00 |"
@@ -93,7 +101,7 @@ def test_equal_means_as_shown_are_both_bold():
 def test_header_and_alignment_rows():
     lines = markdown_table(table_of(ONE_SEED)).splitlines()
     assert lines[0] == (
-        "| Method | n | IC ADD-0.1d (%) ↑ | IC rot. err (°) ↓ | CC ADD-0.1d (%) ↑ | CC rot. err (°) ↓ |"
+        "| Method | n | IC PSNR (dB) ↑ | IC rot. err (°) ↓ | CC PSNR (dB) ↑ | CC rot. err (°) ↓ |"
     )
     assert lines[1] == "| :--- | ---: | ---: | ---: | ---: | ---: |"
 
@@ -122,17 +130,17 @@ def test_fixed_never_prints_negative_zero():
 def test_a_metric_only_some_records_report_is_left_out_and_a_missing_split_is_a_dash():
     extra = make_record(
         "maml",
-        metrics={"test_ic": {"add_01": 1.0, "rot_err": 2.0, "psnr": 3.0}},
-        metric_info={**make_record().metric_info, "psnr": {"higher_is_better": True, "label": "PSNR"}},
+        metrics={"test_ic": {"psnr": 1.0, "rot_err_deg": 2.0, "ssim": 0.3}},
+        metric_info={**make_record().metric_info, "ssim": {"higher_is_better": True, "label": "SSIM"}},
     )
     table = table_of(THREE_SEEDS + [extra])
-    assert "psnr" not in {c.metric for c in table.columns}
+    assert "ssim" not in {c.metric for c in table.columns}
     maml = [row.method for row in table.rows].index("maml")
     assert [table.cell_text(maml, j) for j in range(4)] == ["1.00", "2.00", MISSING, MISSING]
 
 
 def test_a_cell_with_fewer_seeds_than_its_row_says_so():
-    partial = make_record(seed=3, metrics={"test_ic": {"add_01": 53.0, "rot_err": 12.0}})
+    partial = make_record(seed=3, metrics={"test_ic": {"psnr": 53.0, "rot_err_deg": 12.0}})
     table = table_of(THREE_SEEDS + [partial])
     assert table.rows[0].n == 4
     assert table.cell_text(0, 0) == "53.00 ± 2.94"  # 50, 52, 57, 53: variance 26/3
@@ -167,8 +175,8 @@ def test_per_category_tables_hold_the_headline_per_category_and_split():
 
     def per_category(car, bus):
         return {
-            "test_ic": {"car": {"add_01": car, "rot_err": 1.0}},
-            "test_cc": {"bus": {"add_01": bus, "rot_err": 2.0}},
+            "test_ic": {"car": {"psnr": car, "rot_err_deg": 1.0}},
+            "test_cc": {"bus": {"psnr": bus, "rot_err_deg": 2.0}},
         }
 
     records = [make_record("cnp", seed=s, per_category=per_category(10.0 + s, 5.0)) for s in (0, 1)]
@@ -186,3 +194,37 @@ def test_records_tested_on_another_dataset_get_their_own_table():
         make_record("cnp", eval_dataset={"dataset": "other", "fingerprint": "e" * 64}),
     ]
     assert sorted(t.dataset for t in build_tables(records)) == ["distractor", "distractor->other"]
+
+
+def _csv_rows(records):
+    return list(csv.DictReader(io.StringIO(csv_text(table_of(records)))))
+
+
+def test_csv_text_cells_that_would_be_formulas_come_out_as_text():
+    info = {"psnr": {"higher_is_better": True, "label": "@SUM(1)"},
+            "rot_err_deg": {"higher_is_better": False, "label": "rot. err (°)"}}
+    rows = _csv_rows([make_record("cnp", label='=HYPERLINK("http://x")', metric_info=info),
+                      make_record("maml", label="+1", metric_info=info),
+                      make_record("context-mean", label=" -2+3", metric_info=info),
+                      make_record("cnp", seed=1, label="\t=1", method_version="=1", metric_info=info)])
+    assert {r["row"] for r in rows} == {"'=HYPERLINK(\"http://x\")", "'+1", "' -2+3", "'\t=1"}
+    assert {r["label"] for r in rows if r["metric"] == "psnr"} == {"'@SUM(1)"}
+    assert {r["method_version"] for r in rows} == {"1", "'=1"}
+    assert {r["label"] for r in rows if r["metric"] == "rot_err_deg"} == {"rot. err (°)"}  # left as it is
+
+
+def test_csv_numbers_stay_numbers_even_when_negative():
+    info = {"silhouette": {"higher_is_better": True, "label": "SS"}}
+    scores = [make_record(seed=s, metrics={"test_ic": {"silhouette": v}}, headline="silhouette",
+                          metric_info=info) for s, v in ((0, -0.25), (1, -0.75))]
+    [row] = _csv_rows(scores)
+    assert ",true,-0.5," in csv_text(table_of(scores))  # unquoted: a spreadsheet reads a number
+    assert (row["mean"], row["n"]) == ("-0.5", "2") and float(row["std"]) == pytest.approx(0.125**0.5)
+
+
+@pytest.mark.parametrize("text, cell", [
+    ("=1+1", "'=1+1"), ("+1", "'+1"), ("-1", "'-1"), ("@A1", "'@A1"), ("\tx", "'\tx"), ("\rx", "'\rx"),
+    ("  =1", "'  =1"), ("cnp (max) + DA", "cnp (max) + DA"), ("a=b", "a=b"), ("", ""),
+])
+def test_spreadsheet_text(text, cell):
+    assert spreadsheet_text(text) == cell
