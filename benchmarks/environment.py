@@ -22,14 +22,21 @@ def machine() -> str:
 
 
 def resolve_device(requested: str) -> str:
+    """``auto`` (CUDA where there is one, else the CPU), ``cpu``, ``cuda`` or ``cuda:N``."""
+    import re
+
     import torch
+
+    from generators.errors import UsageError
 
     if requested == "auto":
         return "cuda" if torch.cuda.is_available() else "cpu"
+    if requested != "cpu" and not re.fullmatch(r"cuda(:\d+)?", requested):
+        raise UsageError(f"--device must be auto, cpu, cuda or cuda:N, got {requested!r}")
     if requested.startswith("cuda") and not torch.cuda.is_available():
-        from generators.errors import UsageError
-
         raise UsageError(f"--device {requested}: no CUDA device here")
+    if requested.startswith("cuda:") and int(requested[5:]) >= torch.cuda.device_count():
+        raise UsageError(f"--device {requested}: there are {torch.cuda.device_count()} CUDA devices")
     return requested
 
 

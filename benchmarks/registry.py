@@ -96,9 +96,9 @@ DATASETS.register("pascal1d", BenchmarkDataset(
 # iteration; 4 here, for a CPU (see benchmarks/PERF.md).
 POSE_METRICS = ("add", "add_s", "add_or_add_s", "add_acc_0.1", "add_s_acc_0.1", "add_or_add_s_acc_0.1",
                 "kp_l1")
-_MCMS_TINY = {"occlusion": "86f204869ea8a225554a7baf05e1092f53dbb8c5e5f7bb2fb80fd28e021ec393",
-              "pbr": "501dd5e73c98559266972f5e8499587f0cf66284abba24cbbd9b16375c34a69a",
-              "toy": "fd542f1bd75b54065d55f83ec4ba52bfba5e0ce7de99abb79d27ccf0750e3555"}
+_MCMS_TINY = {"occlusion": "337bde793157a9137f728c8e0c32851e20d145bb1952ec052fd6b4f7a95837c0",
+              "pbr": "bf366556963b98380db3973e293ef1d68bb183fddc25a13c57a3b76f93b91e74",
+              "toy": "ea62160775925cd04b539e4fc1a06e91886dcf0074b696d888957af31ec2eaf2"}
 # The data of the published chapter-4 records (leaderboard/results), made by an earlier MCMS version
 # on an Intel Xeon: today's code cannot make these bytes again. The pins move when the 21 runs are
 # made again on today's data (scripts/reproduce_chapter4.sh: about 3 hours on a 2-core EPYC VM).

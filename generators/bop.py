@@ -6,9 +6,9 @@ name as the dataset name:
 - ``models/obj_XXXXXX.ply`` (binary PLY: float x y z in mm, normals, sRGB vertex colours of the parts,
   triangles) for every object seen in the exported images, ``models/models_info.json`` (diameter,
   min and size per axis, ``symmetries_discrete`` / ``symmetries_continuous``, in mm) and, ours,
-  ``models/objects.json``: obj_id -> category, instance, mesh reference, scale and symmetry (what
-  `generators.datasets.mcms.rebuild_asset` rebuilds the mesh from). Object ids number every object
-  of the whole dataset, sorted by (category, instance), from 1, so they do not depend on ``--split``.
+  ``models/objects.json``: obj_id -> category, instance, mesh (the dataset's mesh file the model is
+  converted from, `Dataset.mesh`), scale and symmetry. Object ids number every object of the whole
+  dataset, sorted by (category, instance), from 1, so they do not depend on ``--split``.
 - ``camera.json``: the shared intrinsics and image size.
 - one folder per split, named as ours: ``train``, ``val_ic``, ``test_ic``, ``test_cc``; bop_toolkit
   reads them as (split, split_type) = (train, None), (val, ic), (test, ic), (test, cc). One BOP scene
@@ -56,7 +56,7 @@ COLUMNS = ("image", "depth", "mask", "amodal", "K", "camera_R", "camera_t", "cat
            "view", "num_objects", "categories", "objects", "R", "t", "bbox_obj", "bbox_visib",
            "px_count_all", "px_count_visib", "visib_fract")
 CATALOGUE_COLUMNS = ("category", "object", "num_objects", "categories", "objects", "meshes", "scales",
-                     "symmetries")
+                     "diameters", "symmetries")
 
 
 @dataclass(frozen=True)
@@ -65,6 +65,7 @@ class BopObject:
     instance: int
     mesh: str
     scale: float
+    diameter: float
     symmetry: str
 
 
@@ -105,7 +106,7 @@ def export_bop(dataset: Dataset, out: str | os.PathLike[str], splits: Iterable[s
             writer.write_split(dataset, split)
         by_id = {i: objects[key] for key, i in obj_ids.items()}
         used = {i: by_id[i] for i in writer.obj_ids_seen()}  # models of the exported images' objects
-        _write_models(staging / "models", used, dataset.card.config.get("assets"))
+        _write_models(staging / "models", used, dataset)
         _write_json(staging / "camera.json", writer.camera_json())
         for name, targets in writer.targets().items():
             _write_json(staging / name, targets)
@@ -130,6 +131,9 @@ def _require_mcms(dataset: Dataset) -> None:
     missing = [c for c in {*COLUMNS, *CATALOGUE_COLUMNS} if c not in dataset.features]
     if missing:
         raise UsageError(f"{card.name} has no column {sorted(missing)[0]!r} (made by an older mcms?)")
+    if not card.files:
+        raise UsageError(f"{card.name} holds no meshes (made by mcms {card.recipe_version}; "
+                         f"make it again with mcms {MCMS.version})")
 
 
 def _chosen_splits(dataset: Dataset, splits: Iterable[str] | None) -> list[str]:
@@ -152,7 +156,7 @@ def _catalogue(dataset: Dataset) -> tuple[dict[tuple[str, int], BopObject], dict
             for k in range(table["num_objects"][r]):
                 key = (table["categories"][r][k], int(table["objects"][r][k]))
                 obj = BopObject(*key, table["meshes"][r][k], float(table["scales"][r][k]),
-                                table["symmetries"][r][k])
+                                float(table["diameters"][r][k]), table["symmetries"][r][k])
                 known = objects.setdefault(key, obj)
                 if known.mesh != obj.mesh or not math.isclose(known.scale, obj.scale, rel_tol=1e-9):
                     raise RuntimeError(f"object {key} has two meshes: {known} and {obj}")
@@ -306,37 +310,21 @@ def _write_json(path: Path, content: dict | list) -> None:
     path.write_text(text)
 
 
-def ply_bytes(vertices_mm: np.ndarray, normals: np.ndarray, colors: np.ndarray, faces: np.ndarray) -> bytes:
-    """A binary little-endian PLY with the vertex and face properties bop_toolkit's ``load_ply`` reads."""
-    header = "\n".join([
-        "ply", "format binary_little_endian 1.0", "comment mvsuite BOP export, millimetres",
-        f"element vertex {len(vertices_mm)}",
-        *(f"property float {n}" for n in ("x", "y", "z", "nx", "ny", "nz")),
-        *(f"property uchar {n}" for n in ("red", "green", "blue")),
-        f"element face {len(faces)}", "property list uchar int vertex_indices", "end_header", "",
-    ])
-    vertex = np.zeros(len(vertices_mm), [("p", "<f4", 3), ("n", "<f4", 3), ("c", "u1", 3)])
-    vertex["p"], vertex["n"], vertex["c"] = vertices_mm, normals, colors
-    face = np.zeros(len(faces), [("count", "u1"), ("index", "<i4", 3)])
-    face["count"], face["index"] = 3, faces
-    return header.encode() + vertex.tobytes() + face.tobytes()
-
-
-def _write_models(folder: Path, objects: dict[int, BopObject], assets: str | None) -> None:
-    from assets.procedural.textures import srgb8
-    from generators.datasets.mcms import rebuild_asset
+def _write_models(folder: Path, objects: dict[int, BopObject], dataset: Dataset) -> None:
+    """models/: each object's mesh file of the dataset in mm, with normals, and its info."""
+    from generators.ply import ply_bytes
 
     folder.mkdir()
     info, table = {}, {}
     for obj_id, obj in objects.items():
-        asset = rebuild_asset(obj.mesh, obj.scale, assets)
-        mesh = asset.mesh
-        colors = np.concatenate([np.tile(srgb8(p.material.color), (len(p.mesh.vertices), 1))
-                                 for p in asset.parts])  # `mesh` concatenates the parts' vertices
-        data = ply_bytes(1000.0 * mesh.vertices, mesh.vertex_normals, colors, mesh.faces)
+        mesh = dataset.mesh(obj.mesh)
+        data = ply_bytes(1000.0 * mesh.vertices, mesh.faces, normals=mesh.vertex_normals,
+                         colors=mesh.visual.vertex_colors[:, :3], precision="float",
+                         comment="mvsuite BOP export, millimetres")
         (folder / f"obj_{obj_id:06d}.ply").write_bytes(data)
-        low, size = 1000.0 * asset.bounds[0], 1000.0 * asset.extents
-        info[obj_id] = {"diameter": 1000.0 * asset.diameter,
+        vertices = np.asarray(mesh.vertices)
+        low, size = 1000.0 * vertices.min(0), 1000.0 * np.ptp(vertices, 0)
+        info[obj_id] = {"diameter": 1000.0 * obj.diameter,
                         **{f"min_{a}": float(v) for a, v in zip("xyz", low, strict=True)},
                         **{f"size_{a}": float(v) for a, v in zip("xyz", size, strict=True)},
                         **bop_symmetries(obj.symmetry)}

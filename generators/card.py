@@ -1,7 +1,10 @@
 """The dataset card (``dataset.json``): a typed, versioned record of what a dataset holds.
 
 The card stores the full resolved config and seed, the columns, every shard's checksum and row
-count, and the fingerprint: sha256 over the shard checksums, which a result record cites.
+count, the files beside the shards (``assets/``, each with its checksum), the label conventions
+of the recipe (`Recipe.label_conventions`), and the fingerprint: sha256 over the checksums of the
+shards and files, which a result record cites (a dataset without files: of its shards alone). A
+card without ``files`` or ``labels`` reads with both empty.
 """
 
 from __future__ import annotations
@@ -9,6 +12,7 @@ from __future__ import annotations
 import hashlib
 import json
 import platform
+from collections.abc import Sequence
 from dataclasses import dataclass, field
 from importlib import metadata
 from typing import Any
@@ -21,8 +25,25 @@ CROISSANT_FILE = "croissant.json"
 _SOFTWARE = ("mvsuite", "numpy", "pyarrow", "opencv-python-headless", "OpenEXR")
 
 
-def fingerprint(shards: list[ShardInfo]) -> str:
-    lines = "".join(f"{s.file} {s.sha256}\n" for s in sorted(shards, key=lambda s: s.file))
+@dataclass(frozen=True)
+class FileInfo:
+    """What the card records of one file beside the shards."""
+
+    file: str
+    bytes: int
+    sha256: str
+
+    def to_dict(self) -> dict[str, Any]:
+        return {"file": self.file, "bytes": self.bytes, "sha256": self.sha256}
+
+    @classmethod
+    def from_dict(cls, data: dict[str, Any]) -> FileInfo:
+        return cls(**data)
+
+
+def fingerprint(shards: Sequence[ShardInfo], files: Sequence[FileInfo] = ()) -> str:
+    entries = sorted([*shards, *files], key=lambda s: s.file)
+    lines = "".join(f"{s.file} {s.sha256}\n" for s in entries)
     return hashlib.sha256(lines.encode()).hexdigest()
 
 
@@ -48,12 +69,14 @@ class DatasetCard:
     config: dict[str, Any]
     features: dict[str, dict[str, Any]]
     shards: list[ShardInfo]
+    files: list[FileInfo] = field(default_factory=list)
+    labels: dict[str, dict[str, Any]] = field(default_factory=dict)  # `Recipe.label_conventions`
     software: dict[str, str] = field(default_factory=software_versions)
     format_version: int = FORMAT_VERSION
 
     @property
     def fingerprint(self) -> str:
-        return fingerprint(self.shards)
+        return fingerprint(self.shards, self.files)
 
     @property
     def rows(self) -> int:
@@ -92,7 +115,9 @@ class DatasetCard:
             "rows": self.rows,
             "splits": self.splits(),
             "features": self.features,
+            "labels": self.labels,
             "shards": [s.to_dict() for s in self.shards],
+            "files": [f.to_dict() for f in self.files],
             "software": self.software,
         }
         return json.dumps(data, indent=2) + "\n"
@@ -107,6 +132,7 @@ class DatasetCard:
             recipe_ref=data["recipe_ref"], recipe_version=data["recipe_version"],
             preset=data["preset"], seed=data["seed"], config=data["config"],
             features=data["features"], shards=[ShardInfo.from_dict(s) for s in data["shards"]],
+            files=[FileInfo.from_dict(f) for f in data.get("files", [])], labels=data.get("labels", {}),
             software=data["software"],
         )
         if card.fingerprint != data["fingerprint"]:
@@ -130,7 +156,9 @@ def summary(card: DatasetCard) -> str:
         f"{card.name}  (recipe {card.recipe} v{card.recipe_version}, preset {card.preset}, seed {card.seed})",
         f"  {card.description}",
         f"fingerprint {card.fingerprint}",
-        f"{card.rows} samples in {len(card.shards)} shards, {human_bytes(total)}",
+        f"{card.rows} samples in {len(card.shards)} shards, {human_bytes(total)}"
+        + (f"; {len(card.files)} files beside them, {human_bytes(sum(f.bytes for f in card.files))}"
+           if card.files else ""),
         "",
         f"{'split':<9} {'rows':>7} {'shards':>6} {'size':>9}  categories",
     ]

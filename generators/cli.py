@@ -72,7 +72,8 @@ def cmd_verify(args: argparse.Namespace) -> int:
     from generators.dataset import open_dataset
 
     card = open_dataset(args.path).card
-    print(f"OK {len(card.shards)} shards, {card.rows} samples, fingerprint {card.fingerprint}")
+    files = f" and {len(card.files)} files" if card.files else ""
+    print(f"OK {len(card.shards)} shards{files}, {card.rows} samples, fingerprint {card.fingerprint}")
     return 0
 
 

@@ -2,6 +2,7 @@
 
 One FileObject per shard (with its sha256), one FileSet over all shards, and one RecordSet
 ``samples`` whose fields read the Parquet columns; the split comes from each shard's file name.
+The files beside the shards (``assets/``) are FileObjects too, with their sha256.
 """
 
 from __future__ import annotations
@@ -52,6 +53,7 @@ CONTEXT: dict[str, Any] = {
 }
 
 _SPLIT_FROM_FILENAME = r"^(.+)-\d{5}-of-\d{5}\.parquet$"
+_ENCODINGS = {"ply": "application/x-ply"}
 
 
 def _semver(version: str) -> str:
@@ -66,6 +68,14 @@ def croissant(card: DatasetCard) -> dict[str, Any]:
             "encodingFormat": "application/x-parquet", "sha256": s.sha256, "contentSize": f"{s.bytes} B",
         }
         for s in card.shards
+    ]
+    files += [
+        {
+            "@type": "cr:FileObject", "@id": f.file, "name": f.file, "contentUrl": f.file,
+            "encodingFormat": _ENCODINGS.get(f.file.rpartition(".")[2], "application/octet-stream"),
+            "sha256": f.sha256, "contentSize": f"{f.bytes} B",
+        }
+        for f in card.files
     ]
     fileset = {"@type": "cr:FileSet", "@id": "parquet-shards", "name": "parquet-shards",
                "encodingFormat": "application/x-parquet", "includes": "data/*.parquet"}

@@ -2,7 +2,9 @@
 
 Rows come back as dicts of decoded values (numpy arrays for images, maps and arrays). Only the
 requested columns are read and decoded, so reading labels never touches image bytes; random access
-reads one row group and keeps the last one in memory.
+reads one row group and keeps the last one in memory. The files beside the shards (the card's
+``files``, e.g. the meshes of an MCMS dataset's objects) are read with `Dataset.file` and
+`Dataset.mesh`; the label conventions of the recipe are ``dataset.card.labels``.
 """
 
 from __future__ import annotations
@@ -10,7 +12,7 @@ from __future__ import annotations
 import bisect
 import os
 from collections.abc import Iterator, Sequence
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import pyarrow as pa
 import pyarrow.parquet as pq
@@ -20,6 +22,9 @@ from generators.errors import UsageError
 from generators.features import Feature, from_dict
 from generators.shards import ShardInfo
 from generators.storage import Storage
+
+if TYPE_CHECKING:
+    import trimesh
 
 
 class Dataset:
@@ -36,6 +41,7 @@ class Dataset:
         for shard in self.card.shards:
             self._shards.setdefault(shard.split, []).append(shard)
         self._files: dict[str, pq.ParquetFile] = {}
+        self._listed = {f.file for f in self.card.files}
         self._cached: tuple[tuple[str, int, tuple[str, ...]], pa.Table] | None = None
 
     @property
@@ -106,6 +112,24 @@ class Dataset:
             self._cached = (key, parquet.read_row_group(group, columns=list(cols)))
         row = self._cached[1].slice(index - starts[group], 1)
         return next(self._decode(row, cols))
+
+    def file(self, name: str) -> bytes:
+        """The bytes of a file the card lists beside the shards (``assets/...``)."""
+        if name not in self._listed:
+            raise UsageError(f"{self.card.name} holds no file {name!r} (made by an older recipe version?)")
+        return self.storage.read_bytes(name)
+
+    def mesh(self, reference: str) -> trimesh.Trimesh:
+        """The mesh file ``reference`` (a PLY the card lists, e.g. an MCMS ``meshes`` entry) as a
+        trimesh, vertices and faces as stored (object frame, metres, at the stored scale), with
+        its vertex colours where the file has them."""
+        import trimesh
+
+        from generators.ply import read_ply
+
+        mesh = read_ply(self.file(reference))
+        return trimesh.Trimesh(mesh["vertices"], mesh["faces"], vertex_colors=mesh.get("colors"),
+                               process=False)
 
 
 def open_dataset(location: str | os.PathLike[str]) -> Dataset:

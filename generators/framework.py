@@ -3,7 +3,10 @@
 A shard is a pure function of (recipe version, config, seed, shard index). Each one is written
 atomically, so after a crash or a kill every shard file present is complete; a rerun with the same
 arguments verifies those, makes only the missing ones and ends with exactly the files an
-uninterrupted run makes. The card and Croissant metadata are written last.
+uninterrupted run makes. The files a recipe puts beside its shards (`Recipe.files`, under
+``assets/``) are made on the same executor, a few per task; a rerun keeps those whose checksum
+the card of the same make lists, and makes the others again. The card and Croissant metadata are
+written last.
 """
 
 from __future__ import annotations
@@ -17,18 +20,21 @@ from typing import Any, Protocol
 
 import pyarrow.parquet as pq
 
-from generators.card import CARD_FILE, CROISSANT_FILE, DatasetCard
+from generators.card import CARD_FILE, CROISSANT_FILE, DatasetCard, FileInfo
 from generators.croissant import croissant_json
 from generators.errors import UsageError
 from generators.executor import check_executor, run_tasks
 from generators.features import Feature, to_dict
-from generators.recipe import Recipe, RecipeConfig, ShardSpec, number_shards, shard_rng
+from generators.recipe import FileSpec, Recipe, RecipeConfig, ShardSpec, number_shards, shard_rng
 from generators.registry import reference_of, resolve
 from generators.shards import ShardInfo, file_sha256, footer_meta, schema_matches, write_shard
 from generators.storage import Storage
 
 RUN_FILE = ".mvgen-run.json"  # present while a make is unfinished; holds its identity
+FILES_DIR = "assets"  # where the files beside the shards live
+FILES_PER_TASK = 16
 _SPLIT_NAME = re.compile(r"^[a-z][a-z0-9_]*$")
+_FILE_NAME = re.compile(rf"^{FILES_DIR}(/[A-Za-z0-9_][A-Za-z0-9_.-]*)+$")
 
 
 class Progress(Protocol):
@@ -49,12 +55,31 @@ class ShardTask:
     meta: dict[str, Any]
 
 
-def build_shard(task: ShardTask) -> ShardInfo:
-    """Make and write one shard; runs in a worker process or a Ray task."""
+@dataclass(frozen=True)
+class FileTask:
+    """A few of the files beside the shards, for one worker (picklable, small)."""
+
+    recipe_ref: str
+    config: RecipeConfig
+    specs: tuple[FileSpec, ...]
+    location: str
+
+
+def build(task: ShardTask | FileTask) -> ShardInfo | list[FileInfo]:
+    """Make and write one shard, or a few files; runs in a worker process or a Ray task."""
     recipe: Recipe = resolve(task.recipe_ref)()
+    storage = Storage(task.location)
+    if isinstance(task, FileTask):
+        return [write_file(storage, spec.name, recipe.make_file(task.config, spec)) for spec in task.specs]
     samples = recipe.make_shard(task.config, task.spec, shard_rng(task.seed, task.spec.index))
     features = recipe.features(task.config)
-    return write_shard(Storage(task.location), task.spec, features, samples, task.meta, recipe.totals)
+    return write_shard(storage, task.spec, features, samples, task.meta, recipe.totals)
+
+
+def write_file(storage: Storage, name: str, data: bytes) -> FileInfo:
+    storage.makedirs(name.rpartition("/")[0])
+    storage.write_bytes(name, data)
+    return FileInfo(name, len(data), hashlib.sha256(data).hexdigest())
 
 
 @dataclass(frozen=True)
@@ -100,7 +125,7 @@ def _claim(storage: Storage, ident: dict[str, Any], overwrite: bool) -> None:
     """Refuse a folder holding something else (unless overwrite); then mark the make as running."""
     storage.check_writable()
     old = _existing_identity(storage)
-    ours = {"data", CARD_FILE, CROISSANT_FILE, RUN_FILE}
+    ours = {"data", FILES_DIR, CARD_FILE, CROISSANT_FILE, RUN_FILE}
     if old is None:
         foreign = [n for n in storage.listdir("") if n not in ours]
         if foreign and not overwrite:
@@ -112,7 +137,7 @@ def _claim(storage: Storage, ident: dict[str, Any], overwrite: bool) -> None:
                              f"(differs in: {', '.join(_differences(old, ident))}); "
                              "pass --overwrite or choose another --out")
     if overwrite and old != ident:
-        for name in (CARD_FILE, CROISSANT_FILE, RUN_FILE, "data"):
+        for name in (CARD_FILE, CROISSANT_FILE, RUN_FILE, "data", FILES_DIR):
             storage.delete(name)
     storage.write_bytes(RUN_FILE, (json.dumps(ident, indent=2) + "\n").encode())
 
@@ -154,6 +179,17 @@ def _plan(recipe: Recipe, config: RecipeConfig) -> list[ShardSpec]:
     return specs
 
 
+def _file_specs(recipe: Recipe, config: RecipeConfig) -> list[FileSpec]:
+    specs = recipe.files(config)
+    names = [spec.name for spec in specs]
+    for name in names:
+        if not _FILE_NAME.match(name):
+            raise ValueError(f"{recipe.name}: bad file name {name!r} (a path under {FILES_DIR}/)")
+    if len(set(names)) != len(names):
+        raise ValueError(f"{recipe.name}: a file is planned twice")
+    return specs
+
+
 def make_dataset(
     recipe: Recipe,
     config: RecipeConfig,
@@ -173,14 +209,17 @@ def make_dataset(
     ident = identity(recipe, config, seed)
     features = recipe.features(config)
     specs = _plan(recipe, config)
+    file_specs = _file_specs(recipe, config)
     _claim(storage, ident, overwrite)
     meta = {"identity": _digest(ident)}
     known: dict[str, str] = {}
     if storage.exists(CARD_FILE):
         previous = DatasetCard.from_json(storage.read_bytes(CARD_FILE).decode())
-        known = {s.file: s.sha256 for s in previous.shards}
+        known = {s.file: s.sha256 for s in [*previous.shards, *previous.files]}
     storage.makedirs("data")
-    storage.remove_temporaries("data")
+    for folder in ["data", *sorted({spec.name.rpartition("/")[0] for spec in file_specs})]:
+        if storage.exists(folder):
+            storage.remove_temporaries(folder)
 
     finished: dict[str, ShardInfo] = {}
     for spec in specs:
@@ -192,19 +231,31 @@ def make_dataset(
             else:
                 storage.delete(spec.filename)
     reused = len(finished)
+    files: dict[str, FileInfo] = {}
+    for spec in file_specs:
+        sha = known.get(spec.name)
+        if sha is not None and storage.exists(spec.name) and file_sha256(storage, spec.name) == sha:
+            files[spec.name] = FileInfo(spec.name, storage.size(spec.name), sha)
     ref = reference_of(type(recipe))
-    tasks = [ShardTask(ref, config, seed, spec, storage.location, {**meta, "shard": spec.index})
-             for spec in specs if spec.filename not in finished]
+    tasks: list[ShardTask | FileTask] = [
+        ShardTask(ref, config, seed, spec, storage.location, {**meta, "shard": spec.index})
+        for spec in specs if spec.filename not in finished]
+    missing = tuple(spec for spec in file_specs if spec.name not in files)
+    tasks += [FileTask(ref, config, missing[i:i + FILES_PER_TASK], storage.location)
+              for i in range(0, len(missing), FILES_PER_TASK)]
 
-    def on_done(info: ShardInfo) -> None:
-        finished[info.file] = info
+    def on_done(result: ShardInfo | list[FileInfo]) -> None:
+        if isinstance(result, list):
+            files.update((info.file, info) for info in result)
+            return
+        finished[result.file] = result
         if progress is not None:
-            progress.advance(info.rows)
+            progress.advance(result.rows)
 
     if progress is not None:
         progress.start(len(specs), reused)
     try:
-        run_tasks(build_shard, tasks, on_done, executor, workers, address)
+        run_tasks(build, tasks, on_done, executor, workers, address)
     finally:
         if progress is not None:
             progress.stop()
@@ -215,8 +266,11 @@ def make_dataset(
         recipe_version=recipe.version, preset=preset, seed=seed, config=config.to_dict(),
         features={name: to_dict(f) for name, f in features.items()},
         shards=[finished[spec.filename] for spec in specs],
+        files=[files[spec.name] for spec in file_specs],
+        labels=recipe.label_conventions(config),
     )
     storage.write_bytes(CROISSANT_FILE, croissant_json(card).encode())
     storage.write_bytes(CARD_FILE, card.to_json().encode())
     storage.delete(RUN_FILE)
-    return MakeResult(card, storage.location, len(tasks), reused, time.perf_counter() - started)
+    made = sum(isinstance(task, ShardTask) for task in tasks)
+    return MakeResult(card, storage.location, made, reused, time.perf_counter() - started)

@@ -4,6 +4,11 @@ A recipe is a class with a frozen config dataclass (validated, with presets ``ti
 ``paper``), ``features(config)`` (the columns), ``plan(config)`` (the shards, each with its split and
 row count) and ``make_shard(config, spec, rng)`` (the samples of one shard, as dicts). Seeding,
 writing, resuming and executing belong to `generators.framework`.
+
+Optionally, ``files(config)`` and ``make_file(config, spec)`` give files the dataset holds beside
+its shards (under ``assets/``, e.g. the meshes of its objects, which rows refer to by path), and
+``label_conventions(config)`` what a consumer must know to read a label column (its range and
+period, the axes of its frame); both go in the card.
 """
 
 from __future__ import annotations
@@ -68,6 +73,16 @@ class ShardSpec:
         return f"data/{self.split}-{self.part:05d}-of-{self.parts:05d}.parquet"
 
 
+@dataclass(frozen=True)
+class FileSpec:
+    """One file a dataset holds beside its shards: its path below the dataset root (under
+    ``assets/``) and what it is made of (``payload``). Its bytes are a pure function of the recipe
+    version, the config and the spec: no random stream."""
+
+    name: str
+    payload: tuple = ()
+
+
 def number_shards(specs: list[ShardSpec]) -> list[ShardSpec]:
     """Give each spec its plan index and its position within its split."""
     totals: dict[str, int] = {}
@@ -101,6 +116,19 @@ class Recipe:
         self, config: RecipeConfig, spec: ShardSpec, rng: np.random.Generator
     ) -> Iterator[Sample]:
         raise NotImplementedError
+
+    def files(self, config: RecipeConfig) -> list[FileSpec]:
+        """The files beside the shards; default: none."""
+        return []
+
+    def make_file(self, config: RecipeConfig, spec: FileSpec) -> bytes:
+        raise NotImplementedError
+
+    def label_conventions(self, config: RecipeConfig) -> dict[str, dict[str, Any]]:
+        """Per label column, what reading it needs beyond its values (JSON-able), e.g.
+        ``{"azimuth": {"range": [0, 6.28...], "period": 6.28...}}``; the card stores it as
+        ``labels``. Default: nothing."""
+        return {}
 
     def dirname(self, config: RecipeConfig, preset: str) -> str:
         """The default folder name under ``$MVSUITE_HOME/datasets``."""

@@ -1,4 +1,4 @@
-"""Parquet shards: writing one shard atomically, and reading footers and row groups back.
+"""Parquet shards: writing one shard atomically, and reading its footer's metadata and schema back.
 
 Media columns (PNG structs, EXR bytes) are stored uncompressed (they are compressed already) and
 without statistics; numeric and string columns are zstd-compressed. Row groups hold about
@@ -113,11 +113,6 @@ def file_sha256(storage: Storage, rel: str) -> str:
         while chunk := f.read(8 * 2**20):
             digest.update(chunk)
     return digest.hexdigest()
-
-
-def read_footer(storage: Storage, rel: str) -> pq.FileMetaData:
-    with storage.open_input(rel) as f:
-        return pq.ParquetFile(f).metadata
 
 
 def footer_meta(footer: pq.FileMetaData) -> dict[str, Any]:

@@ -49,15 +49,17 @@ def run(quick: bool = False) -> list[Figure]:
     workers = default_workers()
     cases = [
         ("dsprites", DSprites(), DSpritesConfig.preset(
-            "small", train_images=400 if quick else 4000, eval_images=0,
+            "small", train_images=400 if quick else 4000, eval_images=0, val_images=0,
             images_per_shard=100 if quick else 500)),
         ("clevr6", Clevr(), ClevrConfig.preset(
-            "small", train_images=20 if quick else 200, eval_images=0, images_per_shard=10 if quick else 25)),
+            "small", train_images=20 if quick else 200, eval_images=0, val_images=0,
+            images_per_shard=10 if quick else 25)),
         ("clevr10", Clevr(), ClevrConfig.preset(
-            "small", max_objects=10, train_images=20 if quick else 200, eval_images=0,
+            "small", max_objects=10, train_images=20 if quick else 200, eval_images=0, val_images=0,
             images_per_shard=10 if quick else 25)),
         ("chairs", Chairs(), ChairsConfig.preset(
-            "small", train_scenes=4 if quick else 40, eval_scenes=0, scenes_per_shard=2 if quick else 5)),
+            "small", train_scenes=4 if quick else 40, eval_scenes=0, val_scenes=0,
+            scenes_per_shard=2 if quick else 5)),
     ]
     figures = []
     for name, recipe, config in cases:

@@ -64,16 +64,16 @@ def _cycles(quick: bool) -> list[Figure]:
     renders: list[float] = []
     original = mcms._final_render
 
-    def timed(cfg, scene):
+    def timed(cfg, scene, raster_frame):
         start = time.perf_counter()
-        frame = original(cfg, scene)
+        frame = original(cfg, scene, raster_frame)
         renders.append(time.perf_counter() - start)
         return frame
 
     mcms._final_render = timed
     try:
         rng = np.random.default_rng(0)
-        pool = (mcms.object_splits(config)["train"], 0)
+        pool = (mcms.MCMS().splits(config)["train"], 0)
         warm = mcms._pbr_images(config, rng, "mug", 0, pool, 1, 0)
         next(warm)  # bpy start-up and first-use compilation, not counted
         renders.clear()

@@ -9,8 +9,8 @@ RGB image resized to ``size`` (the pixel index of a point is in that grid). Poin
 seeded per (image, draw), so a training batch is a pure function of (seed, step) as in
 `benchmarks.sampling`, and evaluation episodes are fixed per task.
 
-Model points for ADD are the rebuilt mesh's vertices (at most ``MODEL_POINTS``, a fixed
-subsample), with its diameter and symmetry.
+Model points for ADD are the vertices of the object's mesh as the dataset stores it (at most
+``MODEL_POINTS``, a fixed subsample), with its diameter and symmetry.
 """
 
 from __future__ import annotations
@@ -75,7 +75,6 @@ class PoseIndex:
         split: str,
         points: int = 512,
         size: tuple[int, int] | None = None,
-        assets: str | None = None,
     ) -> None:
         missing = [c for c in _COLUMNS if c not in dataset.features]
         if missing:
@@ -113,7 +112,7 @@ class PoseIndex:
             for key, rows in groups.items()
         }
         self._models: dict[tuple, ModelInfo] = {}
-        self.assets = assets if assets is not None else dataset.card.config.get("assets")
+        self._dataset = dataset
 
     def __len__(self) -> int:
         return len(self.tasks)
@@ -121,10 +120,8 @@ class PoseIndex:
     def model(self, task: int) -> ModelInfo:
         key = self.task_keys[task]
         if key not in self._models:
-            from generators.datasets.mcms import rebuild_asset
-
-            reference, scale, symmetry, diameter = self._model_args[key]
-            vertices = np.asarray(rebuild_asset(reference, scale, self.assets).mesh.vertices)
+            reference, _, symmetry, diameter = self._model_args[key]
+            vertices = np.asarray(self._dataset.mesh(reference).vertices)  # the dataset's own mesh
             if len(vertices) > MODEL_POINTS:
                 pick = np.random.default_rng(0).choice(len(vertices), MODEL_POINTS, replace=False)
                 vertices = vertices[np.sort(pick)]

@@ -2,7 +2,7 @@
 over the split and per category (the thesis' Tables 4.3 and 4.4).
 
 A prediction is (B, T, 12): R row-major then t, object to camera. Each target image is scored
-against its own object's model points (the rebuilt mesh), diameter and symmetry tag.
+against its own object's model points (the dataset's mesh), diameter and symmetry tag.
 """
 
 from __future__ import annotations

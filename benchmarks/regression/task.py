@@ -57,7 +57,7 @@ class RegressionTask:
                  eval_bench: BenchmarkDataset | None = None, eval_dataset: Dataset | None = None) -> None:
         require_splits(dataset, "train", "val_ic")
         self.bench, self.plan = bench, plan
-        self.conventions = getattr(dataset.card, "labels", {}).get(bench.label, {})
+        self.conventions = dataset.card.labels.get(bench.label, {})
         self.indexes = {s: TaskIndex(dataset, s, bench.inputs, bench.label, bench.task_key)
                         for s in ("val_ic",)}
         tests, other = (eval_dataset, eval_bench) if eval_dataset is not None else (dataset, bench)

@@ -1,7 +1,8 @@
 """The dataset recipes, one module each, registered by name (imported on first use).
 
-Later issues add: distractor, shapenet1d, shapenet2d, pascal1d, mcms, letters, bottles, clevr,
-dsprites, chairs. A recipe outside this package is used as ``mvgen make package.module:Class``.
+A recipe outside this package is used as ``mvgen make package.module:Class``. Beside the recipes:
+what several of them share (`turntable`: the image-regression studio; `masks`: the discovery
+columns and base; `mcms_preview`: MCMS preview drawing).
 """
 
 from __future__ import annotations

@@ -5,10 +5,10 @@ distinct shapes in the paper, as ShapeNet's in uORF) at random positions and rot
 50 floor textures, and is photographed from 4 camera viewpoints around it; the camera poses are
 stored for novel-view synthesis. Every chair shows at least ``--min-visible-pixels`` pixels in
 every view, else it is re-placed. RGB 128x128. The paper preset is the novel-view-synthesis set:
-5,000 training and 500 test scenes of 4 views (20,000 and 2,000 images). Object discovery in the
-thesis uses 10,000 training and 500 evaluation images: the first 2,500 scenes of ``train`` and
-the first 125 of ``test_ic`` (rows are ordered by scene, then view). Cycles for ``paper``, raster
-for ``small`` and ``tiny``.
+5,000 training and 500 test scenes of 4 views (20,000 and 2,000 images), and 125 val_ic scenes
+(500 images, for model selection). Object discovery in the thesis uses 10,000 training and 500
+evaluation images: the first 2,500 scenes of ``train`` and the first 125 of ``test_ic`` (rows are
+ordered by scene, then view). Cycles for ``paper``, raster for ``small`` and ``tiny``.
 
 Columns (see `generators.datasets.masks`): image, mask, num_objects (always 4), scene, view,
 azimuth and elevation of the camera (radians), floor (the texture's index), camera K and pose
@@ -22,7 +22,7 @@ Choices the thesis and uORF leave open, or that differ from uORF:
 
 - Chairs at their real sizes (library metres), resting on the floor, centres uniform in
   [-1.1, 1.1]^2 with their bounding circles (of the bounding box's horizontal diagonal) apart.
-- Both splits draw chairs from the same pool (object discovery has no categories; the test
+- All splits draw chairs from the same pool (object discovery has no categories; the test
   scenes are new arrangements). The 50 floors are procedural textures (checker, stripes and
   noise in random colours and scales), a pure function of ``--asset-seed``.
 - The camera is 4.5 m from a point 0.35 m above the origin with a 45-degree field of view; the
@@ -44,8 +44,9 @@ from generators.config_flags import require_at_least
 from generators.datasets import masks
 from generators.errors import UsageError
 from generators.features import Array, Value
-from generators.recipe import Recipe, RecipeConfig, Sample, ShardSpec
+from generators.recipe import Sample
 from generators.render import RENDERERS, render
+from generators.rotations import rot_z
 from generators.scene import Camera, Light, Scene, SceneObject, intrinsics, look_at, rigid
 
 CHAIRS = 4  # per scene
@@ -64,8 +65,9 @@ _PLACE_TRIES, _ROUNDS, _SCENE_TRIES = 200, 20, 50
 
 
 @dataclass(frozen=True)
-class ChairsConfig(RecipeConfig):
+class ChairsConfig(masks.DiscoveryConfig):
     train_scenes: int = field(default=100, metadata={"help": "training scenes (paper: 5,000)"})
+    val_scenes: int = field(default=10, metadata={"help": "val_ic scenes, for model selection (paper: 125)"})
     eval_scenes: int = field(default=10, metadata={"help": "test_ic scenes (paper: 500)"})
     views: int = field(default=4, metadata={"help": "camera viewpoints per scene"})
     chair_shapes: int = field(default=200, metadata={"help": "distinct chairs to draw from (paper: 1,200)"})
@@ -77,18 +79,20 @@ class ChairsConfig(RecipeConfig):
     asset_seed: int = field(default=0, metadata={"help": "seed of the procedural chairs and floors"})
     scenes_per_shard: int = field(default=25, metadata={"help": "scenes per shard"})
 
+    SIZES = ("train_scenes", "val_scenes", "eval_scenes")
+    PER_SHARD = "scenes_per_shard"
     PRESETS = {
-        "tiny": {"train_scenes": 2, "eval_scenes": 1, "chair_shapes": 8, "floor_textures": 4,
+        "tiny": {"train_scenes": 2, "val_scenes": 1, "eval_scenes": 1, "chair_shapes": 8, "floor_textures": 4,
                  "scenes_per_shard": 1},
         "small": {},
-        "paper": {"train_scenes": 5_000, "eval_scenes": 500, "chair_shapes": 1_200, "renderer": "cycles"},
+        "paper": {"train_scenes": 5_000, "val_scenes": 125, "eval_scenes": 500, "chair_shapes": 1_200,
+                  "renderer": "cycles"},
     }
 
     def __post_init__(self) -> None:
         if self.renderer not in RENDERERS:
             raise UsageError(f"unknown --renderer {self.renderer!r} (choose from: {', '.join(RENDERERS)})")
-        if self.train_scenes < 0 or self.eval_scenes < 0 or self.train_scenes + self.eval_scenes == 0:
-            raise UsageError("--train-scenes and --eval-scenes must be >= 0, and not both 0")
+        self.check_sizes()
         require_at_least(self, "views")
         if self.chair_shapes < CHAIRS:
             raise UsageError(f"--chair-shapes must be at least {CHAIRS} (the chairs of a scene differ)")
@@ -97,7 +101,6 @@ class ChairsConfig(RecipeConfig):
             raise UsageError(f"--min-visible-pixels must be in [1, 500], got {self.min_visible_pixels}")
         require_at_least(self, "samples")
         require_at_least(self, "asset_seed", minimum=0)
-        require_at_least(self, "scenes_per_shard")
 
 
 @lru_cache(maxsize=64)
@@ -147,8 +150,7 @@ class Placed:
         return np.array([*self.xy, self.asset.extents[2] / 2])
 
     def pose(self) -> np.ndarray:
-        c, s = np.cos(self.rotation), np.sin(self.rotation)
-        return rigid(np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]]), self.position)
+        return rigid(rot_z(self.rotation), self.position)
 
 
 def _place(chair_: Placed, others: list[Placed], rng: np.random.Generator) -> bool:
@@ -210,47 +212,39 @@ def draw_layout(config: ChairsConfig, rng: np.random.Generator) -> Layout:
                      "every view; lower --min-visible-pixels")
 
 
-class Chairs(Recipe):
+class Chairs(masks.DiscoveryRecipe):
     name = "chairs"
-    version = "1.0.0"
+    version = "2.0.0"
     description = "uORF-style scenes of 4 chairs on textured floors, 4 posed views each (RGB 128x128)"
     Config = ChairsConfig
 
-    def features(self, config: ChairsConfig):
+    def scene_columns(self, config: ChairsConfig):
         return {
-            **masks.columns(), "view": Value("int64"), "azimuth": Value("float64"),
+            "view": Value("int64"), "azimuth": Value("float64"),
             "elevation": Value("float64"), "floor": Value("int64"), **masks.camera_columns(),
             "object": Array("int32", (CHAIRS,)), "position": Array("float64", (CHAIRS, 3)),
             "rotation": Array("float64", (CHAIRS,)),
         }
 
-    def plan(self, config: ChairsConfig) -> list[ShardSpec]:
-        counts = {masks.TRAIN: config.train_scenes, masks.EVAL: config.eval_scenes}
-        counts = {k: v for k, v in counts.items() if v}
-        return masks.plan_scenes(counts, config.scenes_per_shard, config.views)
+    def rows_per_scene(self, config: ChairsConfig) -> int:
+        return config.views
 
-    def make_shard(self, config: ChairsConfig, spec: ShardSpec, rng: np.random.Generator) -> Iterator[Sample]:
-        first, count = spec.payload
-        for index, scene_rng in enumerate(rng.spawn(count), start=first):
-            layout = draw_layout(config, scene_rng)
-            chairs = layout.chairs
-            per_chair = {"object": np.array([c.instance for c in chairs], np.int32),
-                         "position": np.array([c.position for c in chairs]),
-                         "rotation": np.array([c.rotation for c in chairs])}
-            for view, (cam, (azimuth, elevation), frame) in enumerate(
-                    zip(layout.cameras, layout.angles, layout.frames, strict=True)):
-                if config.renderer != "raster":
-                    layout.scene.camera = cam
-                    frame = render(layout.scene, config.renderer, samples=config.samples, denoise=True)
-                yield {
-                    "image": frame.rgb, "mask": masks.label_map(frame.instance, CHAIRS),
-                    "num_objects": CHAIRS, "scene": index, "category": masks.CATEGORY, "view": view,
-                    "azimuth": azimuth, "elevation": elevation, "floor": layout.floor,
-                    **masks.camera_values(cam), **per_chair,
-                }
+    def scene_rows(self, config: ChairsConfig, rng: np.random.Generator) -> Iterator[Sample]:
+        layout = draw_layout(config, rng)
+        chairs = layout.chairs
+        per_chair = {"object": np.array([c.instance for c in chairs], np.int32),
+                     "position": np.array([c.position for c in chairs]),
+                     "rotation": np.array([c.rotation for c in chairs])}
+        for view, (cam, (azimuth, elevation), frame) in enumerate(
+                zip(layout.cameras, layout.angles, layout.frames, strict=True)):
+            if config.renderer != "raster":
+                layout.scene.camera = cam
+                frame = render(layout.scene, config.renderer, samples=config.samples, denoise=True)
+            yield {
+                "image": frame.rgb, "mask": masks.label_map(frame.instance, CHAIRS),
+                "num_objects": CHAIRS, "view": view, "azimuth": azimuth, "elevation": elevation,
+                "floor": layout.floor, **masks.camera_values(cam), **per_chair,
+            }
 
     def caption(self, row: Sample) -> str:
         return f"#{row['scene']} view {row['view']}" if "view" in row else masks.caption(row)
-
-    def annotate(self, image: np.ndarray, row: Sample) -> np.ndarray:
-        return masks.beside_masks(image, row)

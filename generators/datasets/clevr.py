@@ -7,7 +7,8 @@ many objects (uniform). Objects never overlap and each shows at least ``--min-vi
 pixels, else it is re-placed. RGB 128x128, the crop and resize of CLEVR that slot models use. The
 thesis trains on 5,000 CLEVR4 or 10,000 CLEVR6 images and evaluates on 500 of each, and tests
 generalisation on CLEVR10 only (500 images, no training set): the paper preset follows
-``--max-objects``. Cycles for ``paper``, raster for ``small`` and ``tiny``.
+``--max-objects``, with 500 val_ic images (model selection) beside a training set. Cycles for
+``paper``, raster for ``small`` and ``tiny``.
 
 Columns (see `generators.datasets.masks`): image, mask, num_objects, scene, camera K and pose, and
 per object (padded to ``max_objects``): shape (code into `SHAPES`), colour (`COLOURS`), size
@@ -54,8 +55,9 @@ from generators.config_flags import require_at_least
 from generators.datasets import masks
 from generators.errors import UsageError
 from generators.features import Array
-from generators.recipe import Recipe, RecipeConfig, Sample, ShardSpec
+from generators.recipe import Sample
 from generators.render import RENDERERS, render
+from generators.rotations import rot_z
 from generators.scene import Camera, Light, Scene, SceneObject, look_at, rigid
 
 SHAPES = ("cube", "sphere", "cylinder")
@@ -67,7 +69,7 @@ COLOURS = {"gray": (87, 87, 87), "red": (173, 35, 35), "blue": (42, 75, 215), "g
 MATERIALS = ("rubber", "metal")
 MIN_OBJECTS = 3
 PAPER_TRAIN_IMAGES = {4: 5_000, 6: 10_000, 10: 0}  # CLEVR10 is for evaluation only
-PAPER_EVAL_IMAGES = 500
+PAPER_EVAL_IMAGES = 500  # test_ic, and val_ic where there is a training set
 
 SIZE = 128
 FOCAL = 35.0 / 32.0 * 480 * (SIZE / 192)  # 350 px: the lens at 480x320, times the crop's resize
@@ -84,11 +86,13 @@ _PLACE_TRIES, _ROUNDS, _SCENE_TRIES = 100, 30, 100
 
 
 @dataclass(frozen=True)
-class ClevrConfig(RecipeConfig):
+class ClevrConfig(masks.DiscoveryConfig):
     max_objects: Literal[4, 6, 10] = field(default=6, metadata={
         "help": "CLEVR4, CLEVR6 or CLEVR10: 3 to this many objects per scene"})
     train_images: int = field(default=200, metadata={
         "help": "training images (paper: 5,000 for CLEVR4, 10,000 for CLEVR6, none for CLEVR10)"})
+    val_images: int = field(default=50, metadata={
+        "help": "val_ic images, for model selection (paper: 500, none for CLEVR10)"})
     eval_images: int = field(default=50, metadata={"help": "test_ic images (paper: 500)"})
     min_visible_pixels: int = field(default=89, metadata={
         "help": "visible pixels each object keeps at 128x128, else it is re-placed"})
@@ -97,16 +101,19 @@ class ClevrConfig(RecipeConfig):
     images_per_shard: int = field(default=100, metadata={"help": "images per shard"})
 
     PRESETS = {
-        "tiny": {"train_images": 6, "eval_images": 3, "images_per_shard": 3},
+        "tiny": {"train_images": 6, "val_images": 3, "eval_images": 3, "images_per_shard": 3},
         "small": {},
-        "paper": {"eval_images": PAPER_EVAL_IMAGES, "renderer": "cycles"},  # train_images: see preset()
+        "paper": {"eval_images": PAPER_EVAL_IMAGES, "renderer": "cycles"},  # train, val: see preset()
     }
 
     @classmethod
     def preset(cls, name: str, **overrides: Any) -> Self:
-        """As `RecipeConfig.preset`; ``paper`` takes the thesis' training-set size of its CLEVR."""
-        if name == "paper" and "train_images" not in overrides:
-            overrides["train_images"] = PAPER_TRAIN_IMAGES.get(overrides.get("max_objects", 6), 0)
+        """As `RecipeConfig.preset`; ``paper`` takes the thesis' training-set size of its CLEVR,
+        and a val_ic set where it has a training set."""
+        if name == "paper":
+            train = PAPER_TRAIN_IMAGES.get(overrides.get("max_objects", 6), 0)
+            overrides.setdefault("train_images", train)
+            overrides.setdefault("val_images", PAPER_EVAL_IMAGES if train else 0)
         return super().preset(name, **overrides)
 
     def __post_init__(self) -> None:
@@ -114,12 +121,11 @@ class ClevrConfig(RecipeConfig):
             raise UsageError(f"--max-objects must be 4, 6 or 10, got {self.max_objects}")
         if self.renderer not in RENDERERS:
             raise UsageError(f"unknown --renderer {self.renderer!r} (choose from: {', '.join(RENDERERS)})")
-        if self.train_images < 0 or self.eval_images < 0 or self.train_images + self.eval_images == 0:
-            raise UsageError("--train-images and --eval-images must be >= 0, and not both 0")
+        self.check_sizes()
         if not 1 <= self.min_visible_pixels <= SIZE * SIZE // (2 * self.max_objects):
             raise UsageError(f"--min-visible-pixels must be in [1, {SIZE * SIZE // (2 * self.max_objects)}], "
                              f"got {self.min_visible_pixels}")
-        require_at_least(self, "samples", "images_per_shard")
+        require_at_least(self, "samples")
 
 
 @dataclass
@@ -183,9 +189,8 @@ def scene_of(cam: Camera, lights: list[Light], things: list[Thing]) -> Scene:
     """The scene of ``things`` (instance ids 1, 2, ... in order) on the floor (id 0, background)."""
     objects = [SceneObject(floor(), rigid(), 0)]
     for i, t in enumerate(things, start=1):
-        R = np.array([[np.cos(t.rotation), -np.sin(t.rotation), 0.0],
-                      [np.sin(t.rotation), np.cos(t.rotation), 0.0], [0.0, 0.0, 1.0]])
-        objects.append(SceneObject(asset(t.shape, t.size, t.colour, t.material), rigid(R, t.position), i))
+        objects.append(SceneObject(asset(t.shape, t.size, t.colour, t.material),
+                                   rigid(rot_z(t.rotation), t.position), i))
     return Scene(cam, objects, lights, background=(0.5, 0.5, 0.5), ambient=AMBIENT)
 
 
@@ -245,16 +250,16 @@ def draw_scene(config: ClevrConfig, rng: np.random.Generator) -> tuple[Scene, li
                      "lower --min-visible-pixels")
 
 
-class Clevr(Recipe):
+class Clevr(masks.DiscoveryRecipe):
     name = "clevr"
-    version = "1.0.0"
+    version = "2.0.0"
     description = "CLEVR4/6/10-style scenes of 3-10 objects with masks and attributes (RGB 128x128)"
     Config = ClevrConfig
 
-    def features(self, config: ClevrConfig):
+    def scene_columns(self, config: ClevrConfig):
         m = config.max_objects
         return {
-            **masks.columns(), **masks.camera_columns(),
+            **masks.camera_columns(),
             "shape": Array("int32", (m,)), "colour": Array("int32", (m,)), "size": Array("int32", (m,)),
             "material": Array("int32", (m,)),
             "position": Array("float64", (m, 3)), "rotation": Array("float64", (m,)),
@@ -263,31 +268,18 @@ class Clevr(Recipe):
     def dirname(self, config: ClevrConfig, preset: str) -> str:
         return "-".join(str(p) for p in (f"clevr{config.max_objects}", preset) if p)
 
-    def plan(self, config: ClevrConfig) -> list[ShardSpec]:
-        counts = {masks.TRAIN: config.train_images, masks.EVAL: config.eval_images}
-        return masks.plan_scenes({k: v for k, v in counts.items() if v}, config.images_per_shard)
-
-    def make_shard(self, config: ClevrConfig, spec: ShardSpec, rng: np.random.Generator) -> Iterator[Sample]:
-        first, count = spec.payload
+    def scene_rows(self, config: ClevrConfig, rng: np.random.Generator) -> Iterator[Sample]:
         m = config.max_objects
-        for index, scene_rng in enumerate(rng.spawn(count), start=first):
-            scene, things, frame = draw_scene(config, scene_rng)
-            if config.renderer != "raster":
-                frame = render(scene, config.renderer, samples=config.samples, denoise=True)
-            yield {
-                "image": frame.rgb, "mask": masks.label_map(frame.instance, len(things)),
-                "num_objects": len(things), "scene": index, "category": masks.CATEGORY,
-                **masks.camera_values(scene.camera),
-                "shape": masks.codes([t.shape for t in things], SHAPES, m),
-                "colour": masks.codes([t.colour for t in things], list(COLOURS), m),
-                "size": masks.codes([t.size for t in things], SIZES, m),
-                "material": masks.codes([t.material for t in things], MATERIALS, m),
-                "position": masks.padded([t.position for t in things], m),
-                "rotation": masks.padded([t.rotation for t in things], m),
-            }
-
-    def caption(self, row: Sample) -> str:
-        return masks.caption(row)
-
-    def annotate(self, image: np.ndarray, row: Sample) -> np.ndarray:
-        return masks.beside_masks(image, row)
+        scene, things, frame = draw_scene(config, rng)
+        if config.renderer != "raster":
+            frame = render(scene, config.renderer, samples=config.samples, denoise=True)
+        yield {
+            "image": frame.rgb, "mask": masks.label_map(frame.instance, len(things)),
+            "num_objects": len(things), **masks.camera_values(scene.camera),
+            "shape": masks.codes([t.shape for t in things], SHAPES, m),
+            "colour": masks.codes([t.colour for t in things], list(COLOURS), m),
+            "size": masks.codes([t.size for t in things], SIZES, m),
+            "material": masks.codes([t.material for t in things], MATERIALS, m),
+            "position": masks.padded([t.position for t in things], m),
+            "rotation": masks.padded([t.rotation for t in things], m),
+        }

@@ -31,11 +31,14 @@ from typing import Literal
 import cv2
 import numpy as np
 
+from generators import asset_source
+from generators.compositing import coverage
 from generators.datasets import turntable
 from generators.errors import UsageError
 from generators.features import Array, Image, Value
 from generators.recipe import Recipe, RecipeConfig, Sample, ShardSpec
-from generators.splits import object_splits
+from generators.rotations import rot_z
+from generators.splits import fraction_splits
 
 ELEVATION = np.radians(30.0)
 DEPTH = 4.0  # camera-frame depth of both objects' centres, metres
@@ -69,7 +72,7 @@ class DistractorConfig(RecipeConfig):
 
     def __post_init__(self) -> None:
         turntable.check_common(self, min_size=32)
-        turntable.check_categories(self.train_categories, self.test_categories, self.assets)
+        asset_source.check_categories(self.train_categories, self.test_categories, self.assets)
         if not 0 <= self.held_out < 1:
             raise UsageError(f"--held-out must be in [0, 1), got {self.held_out}")
         if self.objects_per_category < 2:
@@ -164,11 +167,11 @@ class Distractor(Recipe):
         }
 
     def splits(self, config: DistractorConfig) -> dict[str, list[tuple[str, int]]]:
-        return object_splits(config.train_categories, config.test_categories,
-                             config.objects_per_category, config.held_out)
+        return fraction_splits(config.train_categories, config.test_categories,
+                               config.objects_per_category, config.held_out)
 
     def plan(self, config: DistractorConfig) -> list[ShardSpec]:
-        turntable.check_assets(config.assets, dict.fromkeys(
+        asset_source.check_assets(config.assets, dict.fromkeys(
             (*config.train_categories, *config.test_categories), config.objects_per_category))
         specs = []
         for split, objects in self.splits(config).items():
@@ -195,14 +198,14 @@ class Distractor(Recipe):
                 d += int(d >= q)  # any other object of the shard
                 azimuths = obj_rng.uniform(0.0, 2.0 * np.pi, 2)
                 t = geo.positions(obj_rng)
-                R = [C @ turntable.rot_z(a) for a in azimuths]
+                R = [C @ rot_z(a) for a in azimuths]
                 scene.objects = [turntable.place(cam, assets[q], R[0], t[0], 1),
                                  turntable.place(cam, assets[d], R[1], t[1], 2)]
                 frame = turntable.draw(scene, config.renderer)
                 yield {
                     "image": turntable.grey(frame.rgb),
                     "centre": geo.project(t[0]),
-                    "mask_centroid": geo.centroid(turntable.coverage(frame), t[0]),
+                    "mask_centroid": geo.centroid(coverage(frame), t[0]),
                     "category": category, "object": instance, "view": view,
                     "azimuth": azimuths[0], "R": R[0], "t": t[0], "K": K,
                     "distractor_category": objects[d][0], "distractor_object": objects[d][1],

@@ -4,7 +4,8 @@ Each image holds 2 to 5 sprites (uniform), each a square, an ellipse or a heart 
 dSprites, Matthey et al., 2017) with a random colour, scale, position and rotation, painted one
 after the other on a background of a random colour, so later sprites occlude earlier ones. Every
 sprite keeps at least ``--min-visible-pixels`` pixels, else it is drawn again. 10,000 training
-images (13,900 in the thesis' IODINE setting: ``--train-images 13900``) and 500 for evaluation.
+images (13,900 in the thesis' IODINE setting: ``--train-images 13900``) and 500 for evaluation,
+and 500 val_ic images for model selection.
 Pure numpy and OpenCV: no renderer, no camera.
 
 Columns (see `generators.datasets.masks`): image, mask, num_objects, scene, background (RGB in
@@ -23,8 +24,8 @@ Choices the thesis leaves open:
   background's is given another, so that every sprite can be seen.
 - Binary coverage, no anti-aliasing (as in dSprites): the image is exactly the colours of the
   label map, so the masks are exact.
-- The issue asks for 2-5 sprites; the thesis runs K = 5 slots on MDS "since there are maximum 4
-  objects in each scene": ``--max-sprites 4`` makes that variant.
+- 2-5 sprites by default; the thesis runs K = 5 slots on MDS "since there are maximum 4 objects
+  in each scene": ``--max-sprites 4`` makes that variant.
 """
 
 from __future__ import annotations
@@ -35,11 +36,10 @@ from dataclasses import dataclass, field
 import cv2
 import numpy as np
 
-from generators.config_flags import require_at_least
 from generators.datasets import masks
 from generators.errors import UsageError
 from generators.features import Array
-from generators.recipe import Recipe, RecipeConfig, Sample, ShardSpec
+from generators.recipe import Sample
 
 SHAPES = ("square", "ellipse", "heart")
 SIZE = 64
@@ -70,31 +70,30 @@ OUTLINES = {s: _outline(s) for s in SHAPES}
 
 
 @dataclass(frozen=True)
-class DSpritesConfig(RecipeConfig):
+class DSpritesConfig(masks.DiscoveryConfig):
     min_sprites: int = field(default=2, metadata={"help": "fewest sprites per image"})
     max_sprites: int = field(default=5, metadata={"help": "most sprites per image"})
     train_images: int = field(default=1000, metadata={
         "help": "training images (paper: 10,000; 13,900 for IODINE)"})
+    val_images: int = field(default=100, metadata={"help": "val_ic images, for model selection (paper: 500)"})
     eval_images: int = field(default=100, metadata={"help": "test_ic images (paper: 500)"})
     min_visible_pixels: int = field(default=10, metadata={
         "help": "visible pixels each sprite keeps, else it is drawn again"})
     images_per_shard: int = field(default=1000, metadata={"help": "images per shard"})
 
     PRESETS = {
-        "tiny": {"train_images": 12, "eval_images": 6, "images_per_shard": 6},
+        "tiny": {"train_images": 12, "val_images": 6, "eval_images": 6, "images_per_shard": 6},
         "small": {},
-        "paper": {"train_images": 10_000, "eval_images": 500},
+        "paper": {"train_images": 10_000, "val_images": 500, "eval_images": 500},
     }
 
     def __post_init__(self) -> None:
         if not 1 <= self.min_sprites <= self.max_sprites <= 10:
             raise UsageError(f"need 1 <= --min-sprites <= --max-sprites <= 10, got "
                              f"{self.min_sprites} and {self.max_sprites}")
-        if self.train_images < 0 or self.eval_images < 0 or self.train_images + self.eval_images == 0:
-            raise UsageError("--train-images and --eval-images must be >= 0, and not both 0")
+        self.check_sizes()
         if not 1 <= self.min_visible_pixels <= 40:  # a small ellipse has about 50 pixels
             raise UsageError(f"--min-visible-pixels must be in [1, 40], got {self.min_visible_pixels}")
-        require_at_least(self, "images_per_shard")
 
 
 @dataclass
@@ -149,43 +148,29 @@ def draw_image(config: DSpritesConfig, rng: np.random.Generator
     raise UsageError(f"cannot paint {n} sprites with {config.min_visible_pixels} visible pixels each")
 
 
-class DSprites(Recipe):
+class DSprites(masks.DiscoveryRecipe):
     name = "dsprites"
-    version = "1.0.0"
+    version = "2.0.0"
     description = "Multi-dSprites-style images: 2-5 occluding sprites with masks and attributes (RGB 64x64)"
     Config = DSpritesConfig
 
-    def features(self, config: DSpritesConfig):
+    def scene_columns(self, config: DSpritesConfig):
         m = config.max_sprites
         return {
-            **masks.columns(), "background": Array("float64", (3,)),
+            "background": Array("float64", (3,)),
             "shape": Array("int32", (m,)), "colour": Array("float64", (m, 3)),
             "scale": Array("float64", (m,)), "position": Array("float64", (m, 2)),
             "rotation": Array("float64", (m,)),
         }
 
-    def plan(self, config: DSpritesConfig) -> list[ShardSpec]:
-        counts = {masks.TRAIN: config.train_images, masks.EVAL: config.eval_images}
-        return masks.plan_scenes({k: v for k, v in counts.items() if v}, config.images_per_shard)
-
-    def make_shard(self, config: DSpritesConfig, spec: ShardSpec, rng: np.random.Generator
-                   ) -> Iterator[Sample]:
-        first, count = spec.payload
+    def scene_rows(self, config: DSpritesConfig, rng: np.random.Generator) -> Iterator[Sample]:
         m = config.max_sprites
-        for index, image_rng in enumerate(rng.spawn(count), start=first):
-            sprites, background, image, labels = draw_image(config, image_rng)
-            yield {
-                "image": image, "mask": labels, "num_objects": len(sprites), "scene": index,
-                "category": masks.CATEGORY, "background": background / 255.0,
-                "shape": masks.codes([s.shape for s in sprites], SHAPES, m),
-                "colour": masks.padded([s.colour / 255.0 for s in sprites], m),
-                "scale": masks.padded([s.scale for s in sprites], m),
-                "position": masks.padded([s.position for s in sprites], m),
-                "rotation": masks.padded([s.rotation for s in sprites], m),
-            }
-
-    def caption(self, row: Sample) -> str:
-        return masks.caption(row)
-
-    def annotate(self, image: np.ndarray, row: Sample) -> np.ndarray:
-        return masks.beside_masks(image, row)
+        sprites, background, image, labels = draw_image(config, rng)
+        yield {
+            "image": image, "mask": labels, "num_objects": len(sprites), "background": background / 255.0,
+            "shape": masks.codes([s.shape for s in sprites], SHAPES, m),
+            "colour": masks.padded([s.colour / 255.0 for s in sprites], m),
+            "scale": masks.padded([s.scale for s in sprites], m),
+            "position": masks.padded([s.position for s in sprites], m),
+            "rotation": masks.padded([s.rotation for s in sprites], m),
+        }

@@ -1,4 +1,5 @@
-"""What the object-discovery recipes (clevr, dsprites, chairs) share: masks, object columns, visibility.
+"""What the object-discovery recipes (clevr, dsprites, chairs) share: a base, masks, object columns,
+visibility.
 
 Every image of these datasets is stored with:
 
@@ -16,30 +17,93 @@ Every image of these datasets is stored with:
 - ``scene``: the scene's index in its split; ``category``: always "scene". Object discovery has no
   categories: the column keeps `mvgen info` and shard verification working.
 
-Splits: ``train`` and ``test_ic`` (unseen scenes drawn like the training ones).
+Splits: ``train``, ``val_ic`` (held-out scenes for model selection) and ``test_ic`` (held-out
+scenes for the scores), all drawn alike; the sizes are counted in scenes (an image each, or
+``views`` images of a chairs scene). `DiscoveryConfig` and `DiscoveryRecipe` are the base of the
+recipes: the split sizes and their checks, the plan, the per-scene streams and the common columns;
+a recipe adds its scene's columns and rows.
 """
 
 from __future__ import annotations
 
-from collections.abc import Callable, Sequence
-from typing import TYPE_CHECKING
+from collections.abc import Callable, Iterator, Sequence
+from dataclasses import dataclass
+from typing import TYPE_CHECKING, ClassVar
 
 import numpy as np
 
+from generators.config_flags import require_at_least
+from generators.errors import UsageError
 from generators.features import Array, Feature, Image, Value
-from generators.recipe import Sample, ShardSpec
+from generators.recipe import Recipe, RecipeConfig, Sample, ShardSpec
 
 if TYPE_CHECKING:  # dsprites needs no scene: keep trimesh out of its workers
     from generators.scene import Camera, Frame, Scene
 
 CATEGORY = "scene"
-TRAIN, EVAL = "train", "test_ic"
+SPLITS = ("train", "val_ic", "test_ic")
 INT_PAD, FLOAT_PAD = -1, np.nan
 
 # Preview colours of labels 1, 2, ... (Tableau 10, then repeating); the background stays black.
 _TAB10 = np.array([[31, 119, 180], [255, 127, 14], [44, 160, 44], [214, 39, 40], [148, 103, 189],
                    [140, 86, 75], [227, 119, 194], [127, 127, 127], [188, 189, 34], [23, 190, 207]], np.uint8)
 PALETTE = np.vstack([np.zeros((1, 3), np.uint8), np.resize(_TAB10, (255, 3))])
+
+
+@dataclass(frozen=True)
+class DiscoveryConfig(RecipeConfig):
+    """Base of the discovery configs: ``SIZES`` names the fields holding the scenes of train, val_ic
+    and test_ic, ``PER_SHARD`` the scenes per shard; subclasses call `check_sizes`."""
+
+    SIZES: ClassVar[tuple[str, str, str]] = ("train_images", "val_images", "eval_images")
+    PER_SHARD: ClassVar[str] = "images_per_shard"
+
+    def split_sizes(self) -> dict[str, int]:
+        """Scenes per split, the empty ones left out."""
+        sizes = {split: getattr(self, name) for split, name in zip(SPLITS, self.SIZES, strict=True)}
+        return {split: n for split, n in sizes.items() if n}
+
+    def check_sizes(self) -> None:
+        values = [getattr(self, name) for name in self.SIZES]
+        if min(values) < 0 or sum(values) == 0:
+            flags = ", ".join(f"--{name.replace('_', '-')}" for name in self.SIZES)
+            raise UsageError(f"{flags} must be >= 0, and not all 0")
+        require_at_least(self, self.PER_SHARD)
+
+
+class DiscoveryRecipe(Recipe):
+    """Base of the discovery recipes. Subclasses give `scene_columns` (their columns past
+    `columns`) and `scene_rows` (the rows of one scene, from its own stream, without ``scene`` and
+    ``category``), and ``rows_per_scene`` where a scene has several images."""
+
+    def scene_columns(self, config: DiscoveryConfig) -> dict[str, Feature]:
+        raise NotImplementedError
+
+    def scene_rows(self, config: DiscoveryConfig, rng: np.random.Generator) -> Iterator[Sample]:
+        raise NotImplementedError
+
+    def rows_per_scene(self, config: DiscoveryConfig) -> int:
+        return 1
+
+    def features(self, config: DiscoveryConfig) -> dict[str, Feature]:
+        return {**columns(), **self.scene_columns(config)}
+
+    def plan(self, config: DiscoveryConfig) -> list[ShardSpec]:
+        per_shard = getattr(config, config.PER_SHARD)
+        return plan_scenes(config.split_sizes(), per_shard, self.rows_per_scene(config))
+
+    def make_shard(self, config: DiscoveryConfig, spec: ShardSpec, rng: np.random.Generator
+                   ) -> Iterator[Sample]:
+        first, count = spec.payload
+        for index, scene_rng in enumerate(rng.spawn(count), start=first):
+            for row in self.scene_rows(config, scene_rng):
+                yield {**row, "scene": index, "category": CATEGORY}
+
+    def caption(self, row: Sample) -> str:
+        return caption(row)
+
+    def annotate(self, image: np.ndarray, row: Sample) -> np.ndarray:
+        return beside_masks(image, row)
 
 
 def columns() -> dict[str, Feature]:

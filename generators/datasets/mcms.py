@@ -4,25 +4,26 @@ Three variants (``--variant``):
 
 - ``toy``: one object per image, in a random orientation, on a random real photograph
   (the library's or ``--backgrounds DIR``, e.g. SUN2012). 20 training categories, 5 unseen.
-- ``pbr``: five objects dropped onto a textured floor (pybullet, convex hulls) and settled, in a
-  room with textured walls and 1-4 random lights, photographed by a camera that circles the
-  queried object at a range of distances and elevations; the queried object is not occluded
+- ``pbr``: five objects dropped onto a textured floor and settled, in a room with textured walls
+  and 1-4 random lights, photographed by a camera that circles the queried object at a range of
+  distances and elevations (`generators.scenes.tabletop`); the queried object is not occluded
   (occlusion exactly 0) and, by default, not truncated. 19 training categories, 5 unseen.
 - ``occlusion``: as ``pbr`` with ``--min-occlusion`` to ``--occlusion`` (default 5-20%, the
   thesis') of the queried object hidden by the others. ``--occlusion X`` alone implies it.
+
+Splits (`MCMSConfig.PRESETS`): paper: 30 training, 5 validation (val_ic) and 30 held-out (test_ic)
+objects per training category, 30 per unseen category (test_cc), 50 images each, 640x480,
+Cycles; small: about a tenth (6, 1, 3 and 3 objects, 12 images, 256x192, raster).
 
 Each image has one queried object (index 0 of every per-object array, instance id 1 in the
 masks); the other four come from other categories of the same split (from the training split when
 the split has too few categories, so that no held-out object appears in a training image). A
 scene gives ``--views-per-scene`` images; an object's ``--images-per-object`` images come from
-as many scenes as needed, each with its own drop, room and lights.
-
-Visibility is decided on the raster backend before the (possibly Cycles) render: modal and amodal
-masks of all five objects (`generators.render.visibility`). A camera that misses the queried
-object's bounds is redrawn (``--camera-retries``; counted in the ``camera_retries`` column and the
-card's totals), and a scene that fails that many times is rebuilt (``scene_retries``), so no
-physically based render is ever thrown away. The stored masks are the raster ones, so the stored
-fractions satisfy the bounds exactly.
+as many scenes as needed, each with its own drop, room and lights. A camera that misses the
+bounds is redrawn (``--camera-retries``; counted in the ``camera_retries`` column and the card's
+totals), and a scene that fails that many times is rebuilt (``scene_retries``), so no physically
+based render is ever thrown away. The stored masks are the raster ones, so the stored fractions
+satisfy the bounds exactly.
 
 Columns (N = 5 objects; entries past ``num_objects`` padded with -1 / NaN / ""):
 
@@ -30,17 +31,25 @@ Columns (N = 5 objects; entries past ``num_objects`` padded with -1 / NaN / ""):
 - ``mask``: uint8 label map of the modal (visible) masks, 0 background (floor, walls, photo),
   k = object k; ``amodal``: uint8 bit field, bit k - 1 set where object k would be seen alone;
 - ``K`` (3, 3) and the world-to-camera ``camera_R`` / ``camera_t``;
-- per object: ``categories``, ``objects`` (instance), ``meshes`` (a reference the BOP export and
-  `mesh_of` rebuild the mesh from), ``scales`` (factor applied to the library's mesh),
-  ``diameters`` (metres), ``symmetries``, ``R`` (N, 3, 3) and ``t`` (N, 3) object to camera,
-  ``bbox_visib`` and ``bbox_obj`` (x, y, w, h of the modal mask and of the amodal mask on the
-  large canvas, pixels), ``px_count_visib`` / ``px_count_amodal`` / ``px_count_all`` (modal,
-  amodal inside the image, amodal on the canvas), ``occlusion``, ``truncation``, ``visib_fract``
-  (BOP's: modal / canvas), ``keypoints_3d`` (N, 9, 3, object frame) and ``keypoints_2d``
-  (N, 9, 2, pixels);
+- per object: ``categories``, ``objects`` (instance), ``meshes`` (the path of its mesh file in
+  the dataset, see below), ``scales`` (factor applied to the source's mesh), ``diameters``
+  (metres), ``extents`` (bounding box, metres), ``symmetries``, ``R`` (N, 3, 3) and ``t`` (N, 3)
+  object to camera, ``bbox_visib`` and ``bbox_obj`` (x, y, w, h of the modal mask and of the
+  amodal mask on the large canvas, pixels), ``px_count_visib`` / ``px_count_amodal`` /
+  ``px_count_all`` (modal, amodal inside the image, amodal on the canvas), ``occlusion``,
+  ``truncation``, ``visib_fract`` (BOP's: modal / canvas), ``keypoints_3d`` (N, 9, 3, object
+  frame) and ``keypoints_2d`` (N, 9, 2, pixels);
 - ``category`` and ``object`` of the queried object, ``scene`` (the physical scene: unique over
   the dataset, shard i's from i * 1,000,000), ``view``, ``num_objects``,
   ``camera_retries`` and ``scene_retries`` (spent on this image).
+
+Meshes: the dataset holds the mesh of every object of every split, beside the shards, as
+``assets/meshes/<category>-<instance>.ply`` (the ``meshes`` entry; the card lists each file with
+its sha256, and the fingerprint covers them): a binary little-endian PLY (`generators.ply`) of
+the object as it is in the images, in its frame (the stored poses map it into the camera), in
+metres at the stored scale: double x, y, z, the sRGB colour of its part per vertex, triangles.
+``Dataset.mesh(row["meshes"][k])`` reads one as a trimesh; ``mvgen export bop`` and the
+benchmark's ADD model points read them so.
 
 Choices of ours where the thesis is silent:
 
@@ -53,31 +62,30 @@ Choices of ours where the thesis is silent:
 - Camera distance in multiples of the queried object's diameter (1.5-3.0), elevation 15-60
   degrees above the floor, vertical field of view 45 degrees, looking at the object's centre with
   a jitter of 10% of its diameter; the azimuth advances by 360 / views between the scene's images.
-- paper: 30 training, 5 validation (val_ic) and 30 held-out (test_ic) objects per training
-  category, 30 per unseen category, 50 images each, 640x480, Cycles; small: about a tenth.
+  The queried object shows at least 64 pixels.
 """
 
 from __future__ import annotations
 
+import re
 from collections.abc import Iterator
 from dataclasses import dataclass, field
-from functools import lru_cache
 from pathlib import Path
 from typing import TYPE_CHECKING, Literal
 
 import numpy as np
 
+from generators import asset_source
 from generators.config_flags import require_at_least
-from generators.datasets import room, turntable
 from generators.errors import UsageError
 from generators.features import Array, FloatMap, Image, Value
-from generators.recipe import Recipe, RecipeConfig, Sample, ShardSpec
+from generators.recipe import FileSpec, Recipe, RecipeConfig, Sample, ShardSpec
 from generators.render import RENDERERS, render
-from generators.scene import Scene, SceneObject, intrinsics, rigid
-from generators.splits import chunks
+from generators.splits import chunks, object_splits
 
 if TYPE_CHECKING:
     from assets.procedural.asset import Asset
+    from generators.scenes.tabletop import Framing, Shot
 
 MAX_OBJECTS = 5
 SCENES_PER_SHARD = 1_000_000  # scene ids of shard i start at i * SCENES_PER_SHARD
@@ -128,7 +136,6 @@ PBR_TRAIN = (
 )
 PBR_TEST = ("birdhouse", "car", "laptop", "piano", "sofa")
 THESIS_OCCLUSION = (0.05, 0.20)
-SIZE_STREAM = 7  # the per-object stream (assets.procedural.seeding) its tabletop diameter comes from
 FOV_Y_DEG = 45.0
 MIN_VISIBLE_PIXELS = 64  # the queried object must show at least this many pixels
 
@@ -254,7 +261,7 @@ class MCMSConfig(RecipeConfig):
         train, test = (TOY_TRAIN, TOY_TEST) if variant == "toy" else (PBR_TRAIN, PBR_TEST)
         set_(self, "train_categories", tuple(self.train_categories) or train)
         set_(self, "test_categories", tuple(self.test_categories) or test)
-        turntable.check_categories(self.train_categories, self.test_categories, self.assets)
+        asset_source.check_categories(self.train_categories, self.test_categories, self.assets)
         if self.renderer not in RENDERERS:
             raise UsageError(f"unknown --renderer {self.renderer!r} (choose from: {', '.join(RENDERERS)})")
         require_at_least(
@@ -290,76 +297,26 @@ class MCMSConfig(RecipeConfig):
         return (self.min_occlusion, self.occlusion) if self.variant == "occlusion" else (0.0, 0.0)
 
 
-def object_splits(config: MCMSConfig) -> dict[str, list[tuple[str, int]]]:
-    """Objects 0 .. train-1 of each training category train, the next val_objects val_ic, the next
-    test_objects test_ic; objects 0 .. test_cc-1 of each unseen category test_cc."""
-    n, v, t = config.train_objects, config.val_objects, config.test_objects
-    splits = {
-        "train": [(c, i) for c in config.train_categories for i in range(n)],
-        "val_ic": [(c, i) for c in config.train_categories for i in range(n, n + v)],
-        "test_ic": [(c, i) for c in config.train_categories for i in range(n + v, n + v + t)],
-        "test_cc": [(c, i) for c in config.test_categories for i in range(config.test_cc_objects)],
-    }
-    return {k: objs for k, objs in splits.items() if objs}
+def mesh_file(category: str, instance: int) -> str:
+    """Where the dataset holds the mesh of an object (the ``meshes`` entry)."""
+    return f"assets/meshes/{re.sub(r'[^A-Za-z0-9_.-]', '_', category)}-{instance:06d}.ply"
 
 
-def mesh_reference(config: MCMSConfig, category: str, instance: int) -> str:
-    """What the ``meshes`` column stores: ``procedural:<category>/<instance>@<asset_seed>`` or
-    ``folder:<category>/<instance>@<asset_seed>`` (with ``assets`` in the card's config)."""
-    source = "procedural" if config.assets is None else "folder"
-    return f"{source}:{category}/{instance}@{config.asset_seed}"
+def framing(config: MCMSConfig) -> Framing:
+    """The camera shell and visibility bounds of the config's images."""
+    from generators.scenes.tabletop import Framing
+
+    return Framing(config.width, config.height, FOV_Y_DEG, tuple(config.camera_distance),
+                   tuple(config.camera_elevation_deg), config.occlusion_bounds, config.max_truncation,
+                   MIN_VISIBLE_PIXELS, config.camera_retries, config.scene_retries)
 
 
-def rebuild_asset(reference: str, scale: float, assets: str | None = None) -> Asset:
-    """The asset behind a ``meshes`` entry at its stored ``scales`` entry (``assets``: the card's
-    config value, needed for ``folder:`` references)."""
-    source, _, rest = reference.partition(":")
-    name, _, seed = rest.partition("@")
-    category, _, instance = name.partition("/")
-    if source == "procedural":
-        from assets.procedural import make_object
+def scene_asset(config: MCMSConfig, category: str, instance: int) -> Asset:
+    """An object as it is in the images (at tabletop size unless ``--object-scale real``)."""
+    from generators.scenes.tabletop import tabletop_asset
 
-        base = make_object(category, int(instance), int(seed))
-    elif source == "folder" and assets is not None:
-        base = turntable._mesh_folder(assets).make_object(category, int(instance), int(seed))
-    else:
-        raise UsageError(f"cannot rebuild mesh {reference!r} (a folder: reference needs its --assets folder)")
-    return base if np.isclose(scale, base.scale) else base.rescaled(scale / base.scale)
-
-
-@lru_cache(maxsize=64)
-def scene_asset(
-    category: str,
-    instance: int,
-    seed: int,
-    assets: str | None,
-    scale_mode: str,
-    diameter_range: tuple[float, float],
-) -> Asset:
-    """An object at scene scale, the same Python object while cached (raster's mesh cache hits)."""
-    if assets is None:
-        from assets.procedural import make_object
-
-        asset = make_object(category, instance, seed)
-    else:
-        asset = turntable._mesh_folder(assets).make_object(category, instance, seed)
-    if scale_mode == "real":
-        return asset
-    from assets.procedural.seeding import instance_rng
-
-    target = float(instance_rng(category, instance, seed, SIZE_STREAM).uniform(*diameter_range))
-    return asset.rescaled(target / asset.diameter)
-
-
-def _asset(config: MCMSConfig, category: str, instance: int) -> Asset:
-    return scene_asset(
-        category,
-        instance,
-        config.asset_seed,
-        config.assets,
-        config.object_scale,
-        tuple(config.object_diameter),
-    )
+    diameter = tuple(config.object_diameter) if config.object_scale == "tabletop" else None
+    return tabletop_asset(category, instance, config.asset_seed, config.assets, diameter)
 
 
 def _symmetry(asset: Asset) -> str:
@@ -373,7 +330,7 @@ def _symmetry(asset: Asset) -> str:
 
 class MCMS(Recipe):
     name = "mcms"
-    version = "1.0.0"
+    version = "2.0.0"
     description = "Multi-category, multi-scene RGB-D 6D pose (toy | pbr | occlusion), five objects per image"
     Config = MCMSConfig
     totals = ("camera_retries", "scene_retries")
@@ -416,42 +373,65 @@ class MCMS(Recipe):
             "scene_retries": Value("int64"),
         }
 
+    def splits(self, config: MCMSConfig) -> dict[str, list[tuple[str, int]]]:
+        """Objects 0 .. train-1 of each training category train, the next val_objects val_ic, the
+        next test_objects test_ic; objects 0 .. test_cc-1 of each unseen category test_cc."""
+        counts = (config.train_objects, config.val_objects, config.test_objects)
+        return object_splits(config.train_categories, config.test_categories, counts, config.test_cc_objects)
+
     def plan(self, config: MCMSConfig) -> list[ShardSpec]:
         if config.backgrounds is not None and not Path(config.backgrounds).is_dir():
             raise UsageError(f"--backgrounds {config.backgrounds}: no such folder")
-        splits = object_splits(config)
+        by_split = self.splits(config)
         last = config.train_objects + config.val_objects + config.test_objects
-        turntable.check_assets(
+        asset_source.check_assets(
             config.assets,
             {
                 **dict.fromkeys(config.train_categories, last),
                 **dict.fromkeys(config.test_categories, config.test_cc_objects),
             },
         )
+        objects = [o for split in by_split.values() for o in split]
+        if len({mesh_file(*o) for o in objects}) < len(objects):
+            raise UsageError("two categories of --assets differ only in characters other than "
+                             "letters, digits, '_', '.' and '-'; rename one")
         if config.multi:
-            for name in splits:
-                if len({c for c, _ in _distractor_pool(config, name, splits)}) < 2:
+            for name in by_split:
+                if len({c for c, _ in _distractor_pool(name, by_split)}) < 2:
                     raise UsageError(
                         f"split {name} has no objects of another category for the other "
                         "four objects of a scene; give it more categories"
                     )
         return [
             ShardSpec(split, len(group) * config.images_per_object, group)
-            for split, objects in splits.items()
+            for split, objects in by_split.items()
             for group in chunks(objects, config.objects_per_shard)
         ]
 
+    def files(self, config: MCMSConfig) -> list[FileSpec]:
+        """The mesh of every object (each appears in images of its own split, at least)."""
+        return [FileSpec(mesh_file(c, i), (c, i)) for split in self.splits(config).values() for c, i in split]
+
+    def make_file(self, config: MCMSConfig, spec: FileSpec) -> bytes:
+        from assets.procedural.textures import srgb8
+        from generators.ply import ply_bytes
+
+        asset = scene_asset(config, *spec.payload)
+        colors = np.concatenate([np.tile(srgb8(p.material.color), (len(p.mesh.vertices), 1))
+                                 for p in asset.parts])  # `mesh` concatenates the parts' vertices
+        return ply_bytes(asset.mesh.vertices, asset.mesh.faces, colors=colors,
+                         comment=f"mvsuite mcms {spec.payload[0]} {spec.payload[1]}, metres")
+
     def make_shard(self, config: MCMSConfig, spec: ShardSpec, rng: np.random.Generator) -> Iterator[Sample]:
-        splits = object_splits(config)
-        pool = _distractor_pool(config, spec.split, splits) if config.multi else []
-        own = len(splits.get(spec.split, []))
+        by_split = self.splits(config)
+        pool = (_distractor_pool(spec.split, by_split), len(by_split.get(spec.split, [])))
         scene_index = SCENES_PER_SHARD * spec.index  # unique over the dataset, whatever the workers
         for category, instance in spec.payload:
             made = 0
             while made < config.images_per_object:
                 want = min(config.views_per_scene, config.images_per_object - made)
-                build = _toy_images if not config.multi else _pbr_images
-                for sample in build(config, rng, category, instance, (pool, own), want, made):
+                build = _pbr_images if config.multi else _toy_images
+                for sample in build(config, rng, category, instance, pool, want, made):
                     sample["scene"] = scene_index
                     yield sample
                     made += 1
@@ -482,15 +462,13 @@ class MCMS(Recipe):
         return lines
 
 
-def _distractor_pool(
-    config: MCMSConfig, split: str, splits: dict[str, list[tuple[str, int]]]
-) -> list[tuple[str, int]]:
+def _distractor_pool(split: str, by_split: dict[str, list[tuple[str, int]]]) -> list[tuple[str, int]]:
     """The objects the other four of a ``split`` scene are drawn from: the split's own, then (for a
     held-out split with too few) the training split's, never held-out objects in training images."""
-    objs = splits.get(split, [])
+    objs = by_split.get(split, [])
     if split == "train":
         return objs
-    return objs + [o for o in splits.get("train", []) if o not in objs]
+    return objs + [o for o in by_split.get("train", []) if o not in objs]
 
 
 def _pick_others(
@@ -508,14 +486,11 @@ def _pick_others(
     return picks
 
 
-def _camera_K(config: MCMSConfig) -> np.ndarray:
-    return intrinsics(config.width, config.height, np.radians(FOV_Y_DEG))
-
-
-def _final_render(config: MCMSConfig, scene: Scene):
+def _final_render(config: MCMSConfig, scene, frame):
+    """The stored image: a Cycles render of the accepted scene, or its raster frame."""
     if config.renderer == "cycles":
         return render(scene, "cycles", samples=config.samples, denoise=config.denoise)
-    return None  # the raster frame of the visibility check is the image
+    return frame
 
 
 def _pbr_images(
@@ -527,188 +502,21 @@ def _pbr_images(
     want: int,
     start_view: int,
 ) -> Iterator[Sample]:
-    """Up to ``want`` images of one scene around the queried object; a scene whose camera draws
-    keep missing the bounds is rebuilt (counted), so the caller always gets ``want``."""
-    from generators.physics.settle import settle
-    from generators.render.raster import render as raster_render
-    from generators.render.visibility import (
-        may_occlude,
-        occlusion_of,
-        projected_inside,
-        visibility,
-        world_vertices,
-    )
+    """Up to ``want`` images of one scene around the queried object (see `tabletop.scene_shots`)."""
+    from generators.scenes.tabletop import SceneError, scene_shots
 
-    lo, hi = config.occlusion_bounds
-    K = _camera_K(config)
-    scene_retries = 0
-    while True:
-        keys = [(category, instance), *_pick_others(rng, pool[0], category, MAX_OBJECTS - 1, pool[1])]
-        assets = [_asset(config, c, i) for c, i in keys]
-        radii = np.array([np.linalg.norm(a.extents) / 2 for a in assets])
-        xy = np.zeros((MAX_OBJECTS, 2))
-        for k in range(1, MAX_OBJECTS):
-            # Occlusion needs neighbours close to the query; the unoccluded variants spread out.
-            gap = radii[0] * (
-                rng.uniform(0.0, 0.3) if config.variant == "occlusion" else rng.uniform(0.3, 2.0)
-            )
-            angle = rng.uniform(0, 2 * np.pi)
-            xy[k] = (radii[0] + radii[k] + gap) * np.array([np.cos(angle), np.sin(angle)])
-        settled = settle(assets, xy, rng)
-        if settled.penetration > 0.005 * max(1.0, float(radii.max()) / 0.2):
-            scene_retries += 1
-            if scene_retries > config.scene_retries:
-                raise RuntimeError(
-                    f"mcms: no settled scene for {category}/{instance} without interpenetration"
-                )
-            continue
-        objects = [
-            SceneObject(a, pose, k + 1) for k, (a, pose) in enumerate(zip(assets, settled.poses, strict=True))
-        ]
-        centre = settled.poses[0][:3, 3] + assets[0].bounds.mean(0)
-        spread = float(np.linalg.norm(np.array([o.pose[:2, 3] for o in objects]), axis=1).max() + radii.max())
-        half = room.room_size(max(4.0 * spread, 8.0 * radii[0] * config.camera_distance[1]))
-        look = int(rng.integers(room.LOOKS))
-        static = room.room(half, half, look, config.asset_seed)
-        lights = room.random_lights(
-            rng, np.array([centre[0], centre[1], 0.0]), 2.5 * radii[0] * config.camera_distance[1] + spread
-        )
-        azimuth0 = rng.uniform(0, 2 * np.pi)
-        vertices = [world_vertices(o) for o in objects]
-        made, failed = [], False
-        for v in range(want):
-            tries = 0
-            search = CameraSearch(config, rng, objects, radii, centre, v, azimuth0, K, 8.0 * half)
-            while True:
-                cam = search.next()
-                accepted, occ = False, None
-                # Cheap tests first: projected vertices (truncation), then two segmentation passes
-                # (occlusion); the full render and all masks only for a camera that passes them.
-                if config.max_truncation > 0 or projected_inside(cam, vertices[0]):
-                    if may_occlude(cam, vertices, 0):
-                        occ, visible = occlusion_of(Scene(cam, objects, []), 0)
-                    else:  # exactly 0: the full render below counts the visible pixels
-                        occ, visible = 0.0, MIN_VISIBLE_PIXELS
-                    if lo <= occ <= hi and visible >= MIN_VISIBLE_PIXELS:
-                        scene = Scene(cam, [*objects, *static], lights, ambient=0.25)
-                        frame = raster_render(scene)
-                        vis = visibility(scene, frame, list(range(MAX_OBJECTS)))
-                        accepted = _meets(config, vis)
-                if accepted:
-                    break
-                search.feedback(occ)
-                tries += 1
-                if tries >= config.camera_retries:
-                    failed = True
-                    break
-            if failed:
-                break
-            made.append((scene, frame, vis, tries))
-        if failed and not made:
-            scene_retries += 1
-            if scene_retries > config.scene_retries:
-                raise RuntimeError(
-                    f"mcms: no camera meets the bounds for {category}/{instance} in "
-                    f"{config.scene_retries} scenes; loosen --occlusion/--max-truncation"
-                )
-            continue
-        for k, (scene, frame, vis, tries) in enumerate(made):
-            final = _final_render(config, scene) or frame
-            yield _sample(
-                config, scene, final, vis, keys, assets, start_view + k, tries, scene_retries if k == 0 else 0
-            )
-        return
+    def draw_objects(r: np.random.Generator) -> list[Asset]:
+        keys = [(category, instance), *_pick_others(r, pool[0], category, MAX_OBJECTS - 1, pool[1])]
+        return [scene_asset(config, c, i) for c, i in keys]
 
-
-def _meets(config: MCMSConfig, vis) -> bool:
-    """Whether the queried object (index 0) meets the variant's occlusion and truncation bounds."""
-    lo, hi = config.occlusion_bounds
-    return bool(
-        lo <= vis.occlusion[0] <= hi
-        and vis.truncation[0] <= config.max_truncation
-        and vis.modal_pixels[0] >= MIN_VISIBLE_PIXELS
-        and not vis.clipped[0]
-    )
-
-
-class CameraSearch:
-    """Cameras on the shell around the queried object for image ``view`` of its scene.
-
-    The azimuth advances by one sector per view. For the occlusion variant, plain draws rarely
-    land in a 5-20% window (measured: 4% of them), so a draw instead looks past one neighbour
-    (chosen with probability by size) from a low elevation, and `feedback` bisects the azimuth
-    offset from that neighbour towards an occlusion target drawn uniformly in the window:
-    occlusion falls from its value behind the neighbour to 0 at the edge of the angle the pair
-    subtends. A draw whose first camera (straight behind the neighbour) is occluded less than the
-    window's minimum, or any truncated camera, starts a new draw."""
-
-    def __init__(
-        self,
-        config: MCMSConfig,
-        rng: np.random.Generator,
-        objects: list[SceneObject],
-        radii: np.ndarray,
-        centre: np.ndarray,
-        view: int,
-        azimuth0: float,
-        K: np.ndarray,
-        zfar: float,
-    ) -> None:
-        self.config, self.rng, self.objects, self.radii, self.centre = config, rng, objects, radii, centre
-        self.view, self.azimuth0, self.K, self.zfar = view, azimuth0, K, zfar
-        self.diameter = objects[0].asset.diameter
-        self.aim: dict | None = None
-
-    def _camera(self, azimuth: float, elevation: float, distance: float, target: np.ndarray):
-        c = self.config
-        return room.shell_camera(self.K, c.width, c.height, target, distance, elevation, azimuth, self.zfar)
-
-    def next(self):
-        c, rng = self.config, self.rng
-        if self.aim is not None:
-            a = self.aim
-            return self._camera(
-                a["base"] + a["sign"] * a["offset"], a["elevation"], a["distance"], a["target"]
-            )
-        low, high = c.camera_elevation_deg
-        distance = self.diameter * rng.uniform(*c.camera_distance)
-        target = self.centre + rng.normal(0, 0.1 * self.diameter, 3)
-        if c.variant != "occlusion":
-            sector = 2 * np.pi / c.views_per_scene
-            azimuth = self.azimuth0 + self.view * sector + rng.uniform(0, sector)
-            return self._camera(azimuth, np.radians(rng.uniform(low, high)), distance, target)
-        radii = self.radii
-        k = 1 + int(rng.choice(len(self.objects) - 1, p=radii[1:] / radii[1:].sum()))
-        offset = self.objects[k].pose[:2, 3] - self.objects[0].pose[:2, 3]
-        self.aim = {
-            "base": float(np.arctan2(offset[1], offset[0])),
-            "sign": float(rng.choice([-1.0, 1.0])),
-            "offset": 0.0,
-            "lo": 0.0,
-            "hi": float(np.arctan2(radii[0] + radii[k], max(np.linalg.norm(offset), 1e-6))),
-            "goal": float(rng.uniform(*c.occlusion_bounds)),
-            "steps": 0,
-            "elevation": float(np.radians(rng.uniform(low, low + (high - low) / 3))),
-            "distance": distance,
-            "target": target,
-        }
-        return self.next()
-
-    def feedback(self, occlusion: float | None) -> None:
-        """The rejected camera's occlusion of the queried object (None: truncated)."""
-        a = self.aim
-        if a is None:
-            return
-        lo = self.config.occlusion_bounds[0]
-        a["steps"] += 1
-        if occlusion is None or (a["steps"] == 1 and occlusion < lo) or a["steps"] >= 8:
-            self.aim = None  # a new draw
-            return
-        if occlusion > a["goal"]:
-            a["lo"] = a["offset"]
-        else:
-            a["hi"] = a["offset"]
-        a["offset"] = 0.5 * (a["lo"] + a["hi"]) if a["steps"] > 1 or occlusion > a["goal"] else a["hi"]
+    try:
+        assets, shots, rebuilt = scene_shots(rng, draw_objects, framing(config), want,
+                                             config.views_per_scene, config.asset_seed)
+    except SceneError as exc:
+        raise RuntimeError(f"mcms: {category}/{instance}: {exc}") from exc
+    for k, shot in enumerate(shots):
+        frame = _final_render(config, shot.scene, shot.frame)
+        yield _sample(config, shot, frame, assets, start_view + k, rebuilt if k == 0 else 0)
 
 
 def _toy_images(
@@ -722,65 +530,31 @@ def _toy_images(
 ) -> Iterator[Sample]:
     """``want`` images of the object alone in a random orientation on a real photograph."""
     from assets.procedural.backgrounds import real_background
-    from generators.datasets.shapenet2d import composite
-    from generators.physics.settle import random_rotation
-    from generators.render.raster import render as raster_render
-    from generators.render.visibility import visibility
+    from generators.compositing import composite, coverage
+    from generators.scenes.tabletop import SceneError, alone_shots
 
-    K = _camera_K(config)
-    asset = _asset(config, category, instance)
-    diameter = asset.diameter
+    asset = scene_asset(config, category, instance)
+    shots = alone_shots(rng, asset, framing(config), want)
     for v in range(want):
-        tries = 0
-        while True:
-            distance = diameter * rng.uniform(*config.camera_distance)
-            cam = room.shell_camera(
-                K,
-                config.width,
-                config.height,
-                np.zeros(3),
-                distance,
-                np.radians(rng.uniform(*config.camera_elevation_deg)),
-                rng.uniform(0, 2 * np.pi),
-                zfar=10.0 * distance,
-            )
-            R = random_rotation(rng)
-            offset = rng.normal(0, 0.1 * diameter, 3)
-            obj = SceneObject(asset, rigid(R, offset - R @ asset.bounds.mean(0)), 1)
-            lights = room.random_lights(rng, np.zeros(3), 2.0 * distance)
-            scene = Scene(cam, [obj], lights, background=turntable.BLACK, ambient=0.3)
-            frame = raster_render(scene)
-            vis = visibility(scene, frame, [0])
-            if (
-                vis.truncation[0] <= config.max_truncation
-                and vis.modal_pixels[0] >= MIN_VISIBLE_PIXELS
-                and not vis.clipped[0]
-            ):
-                break
-            tries += 1
-            if tries >= config.camera_retries * config.scene_retries:
-                raise RuntimeError(f"mcms: no camera meets the bounds for {category}/{instance}")
-        final = _final_render(config, scene) or frame
+        try:
+            shot = next(shots)
+        except SceneError as exc:
+            raise RuntimeError(f"mcms: {category}/{instance}: {exc}") from exc
+        frame = _final_render(config, shot.scene, shot.frame)
         background = real_background(rng, (config.height, config.width), config.backgrounds)
-        image, _ = composite(final.rgb, turntable.coverage(final), background)
-        final.rgb = image
-        yield _sample(config, scene, final, vis, [(category, instance)], [asset], start_view + v, tries, 0)
+        frame.rgb, _ = composite(frame.rgb, coverage(frame), background)
+        yield _sample(config, shot, frame, [asset], start_view + v, 0)
 
 
-def _sample(
-    config: MCMSConfig,
-    scene: Scene,
-    frame,
-    vis,
-    keys,
-    assets,
-    view: int,
-    camera_retries: int,
-    scene_retries: int,
-) -> Sample:
+def _sample(config: MCMSConfig, shot: Shot, frame, assets: list[Asset], view: int, scene_retries: int
+            ) -> Sample:
+    """The row of an accepted image: ``frame`` is the stored rendering of ``shot.scene``, whose first
+    objects are ``assets`` (the queried one first)."""
     from generators.render.visibility import mask_box
 
+    scene, vis = shot.scene, shot.visibility
     n, count = MAX_OBJECTS, len(assets)
+    keys = [(a.category, a.instance) for a in assets]
     cam = scene.camera
     mask = np.zeros((cam.height, cam.width), np.uint8)
     amodal = np.zeros((cam.height, cam.width), np.uint8)
@@ -823,7 +597,7 @@ def _sample(
         "camera_t": cam.world_to_camera[:3, 3].copy(),
         "categories": pad([c for c, _ in keys], "", object),
         "objects": pad([i for _, i in keys], -1, np.int64),
-        "meshes": pad([mesh_reference(config, c, i) for c, i in keys], "", object),
+        "meshes": pad([mesh_file(c, i) for c, i in keys], "", object),
         "scales": pad([a.scale for a in assets], np.nan),
         "diameters": pad([a.diameter for a in assets], np.nan),
         "extents": np.vstack([*[a.extents for a in assets], np.full((n - count, 3), np.nan)]),
@@ -840,7 +614,7 @@ def _sample(
         "visib_fract": pad(vis.modal_pixels[:count] / np.maximum(vis.canvas_pixels[:count], 1), np.nan),
         "keypoints_3d": kp3,
         "keypoints_2d": kp2,
-        "camera_retries": camera_retries,
+        "camera_retries": shot.camera_retries,
         "scene_retries": scene_retries,
     }
 

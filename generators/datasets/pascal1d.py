@@ -25,6 +25,7 @@ from typing import Literal
 
 import numpy as np
 
+from generators import asset_source
 from generators.datasets import turntable
 from generators.datasets.shapenet1d import ELEVATION, draw_angle
 from generators.errors import UsageError
@@ -59,7 +60,7 @@ class Pascal1DConfig(RecipeConfig):
 
     def __post_init__(self) -> None:
         turntable.check_common(self)
-        turntable.check_categories(self.categories, (), self.assets)
+        asset_source.check_categories(self.categories, (), self.assets)
         if self.train_objects < 1 or self.test_objects < 0 or self.val_objects < 0:
             raise UsageError("--train-objects must be >= 1, --test-objects and --val-objects >= 0")
 
@@ -94,7 +95,7 @@ class Pascal1D(Recipe):
         needed: dict[str, int] = {}
         for category, instance in (o for objects in splits.values() for o in objects):
             needed[category] = max(needed.get(category, 0), instance + 1)
-        turntable.check_assets(config.assets, needed)
+        asset_source.check_assets(config.assets, needed)
         return [ShardSpec(split, len(group) * config.views, group)
                 for split, objects in splits.items() for group in chunks(objects, config.objects_per_shard)]
 
@@ -108,6 +109,9 @@ class Pascal1D(Recipe):
                    "azimuth_norm": v.azimuth / (2 * np.pi) * LABEL_RANGE, "azimuth": v.azimuth,
                    "category": v.category, "object": v.instance, "view": v.index,
                    "R": v.R, "t": v.t, "K": v.K, "canonical_R": v.canonical_R}
+
+    def label_conventions(self, config: Pascal1DConfig) -> dict[str, dict]:
+        return {"azimuth_norm": {"range": [0.0, LABEL_RANGE], "period": LABEL_RANGE}}
 
     def caption(self, row: Sample) -> str:
         label = row.get("azimuth_norm", float("nan"))

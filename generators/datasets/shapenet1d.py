@@ -26,12 +26,13 @@ from typing import Literal
 import cv2
 import numpy as np
 
+from generators import asset_source
 from generators.config_flags import require_at_least
 from generators.datasets import turntable
 from generators.errors import UsageError
 from generators.features import Array, Image, Value
 from generators.recipe import Recipe, RecipeConfig, Sample, ShardSpec
-from generators.splits import chunks
+from generators.splits import chunks, held_out_counts, object_splits
 
 SHAPENET_TRAIN = (
     "airplane", "bag", "bathtub", "bench", "birdhouse", "bookshelf", "cabinet", "camera", "car",
@@ -83,7 +84,7 @@ class ShapeNet1DConfig(PoseSplitsConfig):
 def check_pose_config(config) -> None:
     """Validation shared with ShapeNet2D (the same categories and splits)."""
     turntable.check_common(config)
-    turntable.check_categories(config.train_categories, config.test_categories, config.assets)
+    asset_source.check_categories(config.train_categories, config.test_categories, config.assets)
     if config.training_size not in TRAINING_SIZES:
         raise UsageError(f"--training-size must be one of {', '.join(TRAINING_SIZES)}, "
                          f"got {config.training_size!r}")
@@ -95,9 +96,9 @@ def check_pose_config(config) -> None:
 
 def pose_splits(config) -> dict[str, list[tuple[str, int]]]:
     """The fixed splits, the training split cut to ``training_size`` per category (the first ones)."""
-    splits = turntable.object_splits_exact(config.train_categories, config.test_categories,
-                                           config.objects_per_category, config.held_out_objects,
-                                           config.test_cc_objects)
+    splits = object_splits(config.train_categories, config.test_categories,
+                           held_out_counts(config.objects_per_category, config.held_out_objects),
+                           config.test_cc_objects)
     n_train = config.objects_per_category - config.held_out_objects
     keep = max(1, round(TRAINING_SIZES[config.training_size] * n_train))
     splits["train"] = [(c, i) for c, i in splits["train"] if i < keep]
@@ -107,8 +108,8 @@ def pose_splits(config) -> dict[str, list[tuple[str, int]]]:
 def pose_plan(config) -> list[ShardSpec]:
     splits = pose_splits(config)
     needed = dict.fromkeys(config.train_categories, config.objects_per_category)
-    turntable.check_assets(config.assets, {**needed, **dict.fromkeys(config.test_categories,
-                                                                     config.test_cc_objects)})
+    asset_source.check_assets(config.assets, {**needed, **dict.fromkeys(config.test_categories,
+                                                                        config.test_cc_objects)})
     return [ShardSpec(split, len(group) * config.views, group)
             for split, objects in splits.items() for group in chunks(objects, config.objects_per_shard)]
 
@@ -159,6 +160,9 @@ class ShapeNet1D(Recipe):
             yield {"image": turntable.grey(v.frame.rgb), "azimuth": v.azimuth,
                    "category": v.category, "object": v.instance, "view": v.index,
                    "R": v.R, "t": v.t, "K": v.K, "canonical_R": v.canonical_R}
+
+    def label_conventions(self, config: ShapeNet1DConfig) -> dict[str, dict]:
+        return {"azimuth": {"range": [0.0, 2.0 * np.pi], "period": 2.0 * np.pi}}
 
     def caption(self, row: Sample) -> str:
         azimuth = np.degrees(row["azimuth"]) if "azimuth" in row else float("nan")

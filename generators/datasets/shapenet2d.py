@@ -27,6 +27,7 @@ from pathlib import Path
 
 import numpy as np
 
+from generators.compositing import BLACK, composite, coverage
 from generators.datasets import turntable
 from generators.datasets.shapenet1d import (
     PoseSplitsConfig,
@@ -38,6 +39,7 @@ from generators.datasets.shapenet1d import (
 from generators.errors import UsageError
 from generators.features import Array, Image, Value
 from generators.recipe import Recipe, Sample, ShardSpec
+from generators.rotations import quaternion
 
 
 @dataclass(frozen=True)
@@ -65,18 +67,6 @@ class ShapeNet2DConfig(PoseSplitsConfig):
                 raise UsageError(f"--{name}-range-deg takes LOW HIGH with LOW <= HIGH, got {bounds}")
         if not (0 <= self.elevation_range_deg[0] and self.elevation_range_deg[1] < 90):
             raise UsageError(f"--elevation-range-deg must lie in [0, 90), got {self.elevation_range_deg}")
-
-
-def composite(rgb_on_black: np.ndarray, alpha: np.ndarray, background: np.ndarray
-              ) -> tuple[np.ndarray, np.ndarray]:
-    """The image over ``background`` and the object layer (straight-alpha RGBA) of a rendering over
-    black, whose colour is premultiplied by its coverage."""
-    a = alpha.astype(np.float32)[..., None] / 255.0
-    premultiplied = rgb_on_black.astype(np.float32)
-    image = np.clip(premultiplied + background.astype(np.float32) * (1.0 - a) + 0.5, 0, 255).astype(np.uint8)
-    straight = np.where(a > 0, premultiplied / np.maximum(a, 1e-6), 0.0)
-    rgba = np.concatenate([np.clip(straight + 0.5, 0, 255).astype(np.uint8), alpha[..., None]], -1)
-    return image, rgba
 
 
 class ShapeNet2D(Recipe):
@@ -113,14 +103,24 @@ class ShapeNet2D(Recipe):
         def angles(r: np.random.Generator) -> tuple[float, float]:
             return r.uniform(*azimuths), r.uniform(*elevations)
 
-        views = turntable.orbit(spec.payload, config, rng, angles, background=turntable.BLACK)
+        views = turntable.orbit(spec.payload, config, rng, angles, background=BLACK)
         for v, obj_rng in views:
             background = real_background(obj_rng, config.size, config.backgrounds)
-            image, rgba = composite(v.frame.rgb, turntable.coverage(v.frame), background)
-            yield {"image": image, "quaternion": turntable.quaternion(v.R @ v.canonical_R.T),
+            image, rgba = composite(v.frame.rgb, coverage(v.frame), background)
+            yield {"image": image, "quaternion": quaternion(v.R @ v.canonical_R.T),
                    "azimuth": v.azimuth, "elevation": v.elevation, "object_rgba": rgba,
                    "category": v.category, "object": v.instance, "view": v.index,
                    "R": v.R, "t": v.t, "K": v.K, "canonical_R": v.canonical_R}
+
+    def label_conventions(self, config: ShapeNet2DConfig) -> dict[str, dict]:
+        """The label's frame: camera-frame axes that a change of elevation and of azimuth turn
+        about. The label is R(a, e) = C(e) rot_z(a) C(0)^T, C(e) the camera's rotation at elevation
+        e, and C(e) = C(0) rot_y(e), so R(a + da, e + de) = A(de) R(a, e) B(da): A turns by de about
+        C(0) y (the elevation axis), B by da about C(0) z (the azimuth axis)."""
+        c0 = turntable.camera(config.size, turntable.DISTANCE, 0.0).world_to_camera[:3, :3]
+        elevation, azimuth = c0 @ np.array([0.0, 1.0, 0.0]), c0 @ np.array([0.0, 0.0, 1.0])
+        return {"quaternion": {"order": "wxyz", "elevation_axis": [float(x) for x in elevation],
+                               "azimuth_axis": [float(x) for x in azimuth]}}
 
     def caption(self, row: Sample) -> str:
         if "azimuth" not in row:

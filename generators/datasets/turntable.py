@@ -18,15 +18,15 @@ from __future__ import annotations
 from collections.abc import Callable, Iterator, Sequence
 from dataclasses import dataclass
 from functools import lru_cache
-from pathlib import Path
 from typing import TYPE_CHECKING
 
 import numpy as np
 
-from assets.procedural import CATEGORIES
+from generators import asset_source
 from generators.config_flags import require_at_least
 from generators.errors import UsageError
 from generators.render import RENDERERS, render
+from generators.rotations import rot_z
 from generators.scene import Camera, Frame, Light, Scene, SceneObject, intrinsics, look_at, rigid
 
 if TYPE_CHECKING:  # trimesh behind it is slow to import; `mvgen list` must stay instant
@@ -36,7 +36,6 @@ FOV_DEG = 35.0  # vertical (= horizontal) field of view of the square images
 RADIUS = 0.5  # bounding-sphere radius of a unit-diagonal object about its bbox centre
 DISTANCE = 1.8  # camera to object centre in the pose sets: the bounding sphere just fits the view
 WHITE = (1.0, 1.0, 1.0)
-BLACK = (0.0, 0.0, 0.0)
 _LIGHTS = (
     Light("directional", np.array([2.0, 1.5, 3.0]), intensity=3.0),
     Light("directional", np.array([1.0, -2.0, 0.5]), intensity=1.2),
@@ -55,53 +54,11 @@ def check_common(config, *, min_size: int = 16) -> None:
     require_at_least(config, "asset_seed", minimum=0)
 
 
-def check_categories(train: tuple[str, ...], test: tuple[str, ...], assets: str | None) -> None:
-    if not train:
-        raise UsageError("--train-categories must name at least one category")
-    if set(train) & set(test):
-        raise UsageError(f"categories in both --train-categories and --test-categories: "
-                         f"{', '.join(sorted(set(train) & set(test)))}")
-    if assets is None:  # a user folder may name its categories as it likes; checked in plan()
-        unknown = [c for c in (*train, *test) if c not in CATEGORIES]
-        if unknown:
-            raise UsageError(f"unknown category {unknown[0]!r} (see: mvgen assets list)")
-
-
-def check_assets(assets: str | None, needed: dict[str, int]) -> None:
-    """Fail early (in the planning process) if ``--assets DIR`` lacks a category or instances."""
-    if assets is None:
-        return
-    folder = _mesh_folder(assets)
-    for category, count in needed.items():
-        have = folder.count(category) if category in folder.categories else 0
-        if have < count:
-            raise UsageError(f"--assets {assets}: category {category!r} has {have} meshes, "
-                             f"this config needs {count}")
-
-
-@lru_cache(maxsize=4)
-def _mesh_folder(root: str):
-    from assets.folder import MeshFolder
-
-    if not Path(root).is_dir():
-        raise UsageError(f"--assets {root}: no such folder")
-    return MeshFolder(root)
-
-
 @lru_cache(maxsize=96)
 def load_asset(category: str, instance: int, seed: int, assets: str | None = None) -> Asset:
     """A unit-diagonal object, the same Python object on every call while cached, so that the
     raster backend's per-asset mesh cache hits for all views of it."""
-    if assets is None:
-        from assets.procedural import make_object
-
-        return make_object(category, instance, seed, normalize=True)
-    return _mesh_folder(assets).make_object(category, instance, seed, normalize=True)
-
-
-def rot_z(angle: float) -> np.ndarray:
-    c, s = np.cos(angle), np.sin(angle)
-    return np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
+    return asset_source.make_object(category, instance, seed, assets, normalize=True)
 
 
 def camera(size: int, distance: float, elevation: float) -> Camera:
@@ -125,7 +82,7 @@ def place(cam: Camera, asset: Asset, R: np.ndarray, t: np.ndarray, instance_id: 
 
 def draw(scene: Scene, renderer: str) -> Frame:
     """Render without the instance pass and the depth readback on the raster backend (the recipes
-    get their masks from the coverage, `coverage`, and geometry)."""
+    get their masks from the coverage, `generators.compositing.coverage`, and geometry)."""
     if renderer == "raster":
         return render(scene, renderer, instances=False, depth=False)
     return render(scene, renderer)
@@ -135,45 +92,6 @@ def grey(rgb: np.ndarray) -> np.ndarray:
     """ITU-R 601 luma of sRGB uint8 pixels (what PIL's "L" mode gives), in integer arithmetic."""
     weighted = rgb.astype(np.uint32) @ np.array([19595, 38470, 7471], np.uint32)
     return ((weighted + 32768) >> 16).astype(np.uint8)
-
-
-def coverage(frame: Frame) -> np.ndarray:
-    """uint8 coverage of the objects (255 inside), from the renderer's alpha or else its depth."""
-    if frame.alpha is not None:
-        return frame.alpha
-    return np.where(frame.depth > 0, 255, 0).astype(np.uint8)
-
-
-def quaternion(R: np.ndarray) -> np.ndarray:
-    """Unit quaternion (w, x, y, z) of a rotation matrix, with w >= 0 (q and -q are the same)."""
-    m = np.asarray(R, float)
-    # The largest of the four candidates keeps the division well conditioned (Shepperd's method).
-    trace = np.trace(m)
-    k = int(np.argmax([trace, m[0, 0], m[1, 1], m[2, 2]]))
-    if k == 0:
-        s = 2.0 * np.sqrt(1.0 + trace)
-        q = [0.25 * s, (m[2, 1] - m[1, 2]) / s, (m[0, 2] - m[2, 0]) / s, (m[1, 0] - m[0, 1]) / s]
-    else:
-        i, j, n = (k - 1, k % 3, (k + 1) % 3)
-        s = 2.0 * np.sqrt(1.0 + m[i, i] - m[j, j] - m[n, n])
-        q = np.empty(4)
-        q[0] = (m[n, j] - m[j, n]) / s
-        q[1 + i] = 0.25 * s
-        q[1 + j] = (m[j, i] + m[i, j]) / s
-        q[1 + n] = (m[n, i] + m[i, n]) / s
-    q = np.asarray(q, float)
-    q /= np.linalg.norm(q)
-    return -q if q[0] < 0 else q
-
-
-def object_splits_exact(train: Sequence[str], test: Sequence[str], per_category: int, held_out_objects: int,
-                        test_cc_objects: int) -> dict[str, list[tuple[str, int]]]:
-    """`generators.splits.object_splits` with a count of held-out objects instead of a fraction."""
-    from generators.splits import object_splits
-
-    # ceil((k - 1/2) / n * n) == k exactly, whatever the rounding of the division
-    fraction = (held_out_objects - 0.5) / per_category if held_out_objects else 0.0
-    return object_splits(train, test, per_category, fraction, test_cc_objects)
 
 
 @dataclass(frozen=True)

@@ -25,6 +25,7 @@ from generators.physics.grasping import (
     relative_motion,
 )
 from generators.physics.letters import Letter
+from generators.rotations import rot_z
 
 DT = 1.0 / 120.0  # with 20 solver iterations: outcomes as at 240 Hz and 50 iterations, 5x faster
 SOLVER_ITERATIONS = 20
@@ -35,11 +36,6 @@ PALM = (0.04, 0.10, 0.02)  # palm box (x along the closing axis), metres
 START_HEIGHT = 0.12  # fingertips above the table before the approach
 PHASES = {"approach": 0.2, "close": 0.25, "lift": 0.4, "hold": 0.25}  # seconds
 NEAR, FAR = 0.05, 1.0  # depth range of the camera, metres
-
-
-def _rot_z(yaw: float) -> np.ndarray:
-    c, s = np.cos(yaw), np.sin(yaw)
-    return np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
 
 
 class LetterSim:
@@ -60,7 +56,7 @@ class LetterSim:
         self.table = p.createMultiBody(0, table, basePosition=[0, 0, -0.025])
         p.changeDynamics(self.table, -1, lateralFriction=TABLE_FRICTION)
         x, y, yaw = pose
-        R = _rot_z(yaw)
+        R = rot_z(yaw)
         with tempfile.TemporaryDirectory() as tmp:
             path = Path(tmp) / "letter.urdf"
             path.write_text(letter.urdf())

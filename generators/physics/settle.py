@@ -16,6 +16,7 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
+from generators.rotations import as_xyzw, from_xyzw, random_rotation, rot_z
 from generators.scene import rigid
 
 if TYPE_CHECKING:
@@ -27,33 +28,6 @@ REST_SPEED = 0.01  # m/s and rad/s below which a body counts as resting
 REST_STEPS = 30  # ... for this many consecutive steps
 FRICTION = 0.6
 DENSITY = 300.0  # kg/m^3: light objects settle as fast as heavy ones; only the ratio matters here
-
-
-def _quaternion(R: np.ndarray) -> list[float]:
-    """(x, y, z, w) of a rotation matrix, as pybullet wants it."""
-    from scipy.spatial.transform import Rotation
-
-    return Rotation.from_matrix(R).as_quat().tolist()
-
-
-def _matrix(quat: Sequence[float]) -> np.ndarray:
-    from scipy.spatial.transform import Rotation
-
-    return Rotation.from_quat(quat).as_matrix()
-
-
-def random_rotation(rng: np.random.Generator) -> np.ndarray:
-    """A rotation uniform on SO(3) (Shoemake's quaternion method)."""
-    u1, u2, u3 = rng.random(3)
-    q = np.array(
-        [
-            np.sqrt(1 - u1) * np.sin(2 * np.pi * u2),
-            np.sqrt(1 - u1) * np.cos(2 * np.pi * u2),
-            np.sqrt(u1) * np.sin(2 * np.pi * u3),
-            np.sqrt(u1) * np.cos(2 * np.pi * u3),
-        ]
-    )
-    return _matrix(q)
 
 
 class Settled:
@@ -83,8 +57,7 @@ def settle(
         for i, asset in enumerate(assets):
             R = random_rotation(rng)
             if upright is not None and upright[i]:
-                yaw = rng.uniform(0, 2 * np.pi)
-                R = np.array([[np.cos(yaw), -np.sin(yaw), 0], [np.sin(yaw), np.cos(yaw), 0], [0, 0, 1.0]])
+                R = rot_z(rng.uniform(0, 2 * np.pi))
             hulls = asset.collision_hulls
             volumes = np.array([max(h.volume, 1e-9) for h in hulls])
             com = (np.array([h.center_mass for h in hulls]) * volumes[:, None]).sum(0) / volumes.sum()
@@ -105,7 +78,7 @@ def settle(
                 masses[0],
                 shapes[0],
                 basePosition=position,
-                baseOrientation=_quaternion(R),
+                baseOrientation=as_xyzw(R),
                 linkMasses=masses[1:],
                 linkCollisionShapeIndices=shapes[1:],
                 linkVisualShapeIndices=[-1] * n,
@@ -144,7 +117,7 @@ def settle(
         poses = []
         for body, com in zip(bodies, offsets, strict=True):
             position, quat = p.getBasePositionAndOrientation(body)
-            R = _matrix(quat)
+            R = from_xyzw(quat)
             poses.append(rigid(R, np.asarray(position) - R @ com))  # asset origin, not the COM
         p.performCollisionDetection()
         depth = 0.0

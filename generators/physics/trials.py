@@ -20,7 +20,8 @@ from generators.errors import UsageError
 from generators.features import Array, FloatMap, Image, Value
 from generators.physics.grasping import CROP, WINDOW, crop, grey, sample_grasps
 from generators.recipe import Recipe, RecipeConfig, Sample, ShardSpec
-from generators.splits import chunks, object_splits
+from generators.rotations import rot_z
+from generators.splits import chunks, fraction_splits
 
 PLACEMENT = 0.02  # metres: the object's origin within this of the table centre, each axis
 
@@ -95,8 +96,8 @@ class GraspRecipe(Recipe):
         }
 
     def splits(self, config: GraspConfig) -> dict[str, list[tuple[str, int]]]:
-        return object_splits(config.train_categories, config.test_categories,
-                             config.objects_per_category, config.held_out)
+        return fraction_splits(config.train_categories, config.test_categories,
+                               config.objects_per_category, config.held_out)
 
     def plan(self, config: GraspConfig) -> list[ShardSpec]:
         return [ShardSpec(split, len(group) * config.trials, group)
@@ -123,9 +124,7 @@ class GraspRecipe(Recipe):
         grasps += [grasps[int(k)] for k in rng.integers(len(grasps), size=config.trials - len(grasps))]
         table = float(np.median(depth[[0, -1]]))
         physics = obj.physics()
-        yaw = pose[2]
-        c, s = np.cos(yaw), np.sin(yaw)
-        com = np.array([[c, -s, 0], [s, c, 0], [0, 0, 1]]) @ np.asarray(physics["com"]) + [*pose[:2], 0]
+        com = rot_z(pose[2]) @ np.asarray(physics["com"]) + [*pose[:2], 0]
         text = json.dumps(physics)
         cam = sim.camera
         for trial, grasp in enumerate(grasps):

@@ -13,6 +13,7 @@ from benchmarks.regression.augmentations import AUGMENTATIONS, check, dr_every
 from benchmarks.regression.episodes import Episode
 from benchmarks.regression.hooks import DataAugmentationHook, DomainRandomization, TaskAugmentation
 from benchmarks.task import STUDY_FLAGS
+from generators import rotations
 from generators.datasets import turntable
 from generators.errors import UsageError
 from tests.baselines.test_augment import blob_centre, blobs
@@ -69,9 +70,9 @@ def test_shapenet2d_offsets_are_the_recipes_own_azimuth_and_elevation_noise():
     c0 = turntable.camera(64, turntable.DISTANCE, 0.0).world_to_camera[:3, :3]
 
     def label(azimuth, elevation, canonical=0.4):  # as generators/datasets/shapenet2d.py builds it
-        R = turntable.camera(64, turntable.DISTANCE, elevation).world_to_camera[:3, :3] @ turntable.rot_z(
+        R = turntable.camera(64, turntable.DISTANCE, elevation).world_to_camera[:3, :3] @ rotations.rot_z(
             canonical + azimuth)
-        return turntable.quaternion(R @ (c0 @ turntable.rot_z(canonical)).T)
+        return rotations.quaternion(R @ (c0 @ rotations.rot_z(canonical)).T)
 
     rng = np.random.default_rng(0)
     angles = np.stack([rng.uniform(0, np.pi, (6, 4)), rng.uniform(0, np.radians(30), (6, 4))], -1)

@@ -179,12 +179,12 @@ def test_every_registered_pair_trains_and_evaluates(method, dataset, tmp_path, m
     )
     record = json.loads(path.read_text())
     bench = DATASETS.get(dataset)
+    data = ensure_dataset(bench, "tiny", log=lambda m: None)
     assert all(np.isfinite(v) for split in record["metrics"].values() for v in split.values())
-    assert set(record["metrics"]) == {"val_ic", "test_ic", "test_cc"}
+    assert set(record["metrics"]) == {"val_ic", "test_ic", "test_cc"} & set(data.splits)
     assert all(set(split) <= set(bench.metrics) and bench.headline in split
                for split in record["metrics"].values())
     if bench.kind == "pose":  # one row per category of each test split, as the card counts them
-        data = ensure_dataset(bench, "tiny", log=lambda m: None)
         assert {s: set(v) for s, v in record["per_category"].items()} == {
             s: set(data.card.splits()[s]["categories"]) for s in ("test_ic", "test_cc")}
 

@@ -98,9 +98,11 @@ def test_images_poses_masks_and_depth_match_the_shards(exported):
     assert len(scene_ids) == len(set(scene_ids)) == len(queried)
 
 
-def test_models_are_the_rebuilt_meshes_in_mm(exported):
+def test_models_are_the_dataset_meshes_in_mm(exported):
     import trimesh
     from scipy.spatial import cKDTree
+
+    from assets.procedural.measures import diameter
 
     ds, out = exported
     objects = _json(out / "models" / "objects.json")
@@ -114,13 +116,14 @@ def test_models_are_the_rebuilt_meshes_in_mm(exported):
     assert [p.name for p in sorted((out / "models").glob("*.ply"))] == [f"obj_{int(i):06d}.ply" for i in
                                                                          sorted(objects, key=int)]
     for obj_id, obj in objects.items():
-        asset = mcms.rebuild_asset(obj["mesh"], obj["scale"])
+        mesh = ds.mesh(obj["mesh"])
         model = trimesh.load(out / "models" / f"obj_{int(obj_id):06d}.ply", process=False)
-        np.testing.assert_allclose(model.vertices, 1000.0 * asset.mesh.vertices, atol=1e-3)
-        assert np.array_equal(model.faces, asset.mesh.faces)
+        np.testing.assert_allclose(model.vertices, 1000.0 * mesh.vertices, atol=1e-3)
+        assert np.array_equal(model.faces, mesh.faces)
+        np.testing.assert_array_equal(model.visual.vertex_colors, mesh.visual.vertex_colors)
         entry = info[obj_id]
         assert entry["diameter"] == pytest.approx(1000.0 * diameters[(obj["category"], obj["instance"])])
-        assert entry["diameter"] == pytest.approx(1000.0 * asset.diameter)
+        assert entry["diameter"] == pytest.approx(1000.0 * diameter(mesh.vertices))
         np.testing.assert_allclose([entry[f"min_{a}"] for a in "xyz"], model.vertices.min(0), atol=1e-3)
         np.testing.assert_allclose([entry[f"size_{a}"] for a in "xyz"], np.ptp(model.vertices, 0), atol=1e-3)
         symmetric = "symmetries_discrete" in entry or "symmetries_continuous" in entry

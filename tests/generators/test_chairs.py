@@ -23,19 +23,20 @@ def made(tmp_path_factory):
 
 def test_paper_preset_has_the_thesis_numbers():
     config = ChairsConfig.preset("paper")
-    assert (config.train_scenes, config.eval_scenes, config.views) == (5_000, 500, 4)
+    assert (config.train_scenes, config.val_scenes, config.eval_scenes, config.views) == (5_000, 125, 500, 4)
     assert (config.chair_shapes, config.floor_textures, chairs.CHAIRS) == (1_200, 50, 4)
     assert config.renderer == "cycles"
     rows = {}
     for spec in Chairs().plan(config):
         rows[spec.split] = rows.get(spec.split, 0) + spec.num_rows
-    assert rows == {"train": 20_000, "test_ic": 2_000}
+    assert rows == {"train": 20_000, "val_ic": 500, "test_ic": 2_000}
     # object discovery: the first 2,500 training and 125 test scenes are 10,000 and 500 images
     assert 2_500 * config.views == 10_000 and 125 * config.views == 500
 
 
 @pytest.mark.parametrize("override", [{"chair_shapes": 3}, {"floor_textures": 0}, {"views": 0},
-                                      {"train_scenes": 0, "eval_scenes": 0}, {"min_visible_pixels": 0},
+                                      {"train_scenes": 0, "val_scenes": 0, "eval_scenes": 0},
+                                      {"val_scenes": -1}, {"min_visible_pixels": 0},
                                       {"renderer": "povray"}, {"samples": 0}, {"asset_seed": -1},
                                       {"scenes_per_shard": 0}])
 def test_bad_configs_are_usage_errors(override):
@@ -53,8 +54,9 @@ def test_masks_partition_every_view_and_agree_with_the_rendered_instances(made):
     from generators.scene import Camera, rigid
 
     config, ds, _ = made
-    assert set(ds.splits) == {"train", "test_ic"}
-    assert ds.num_rows("train") == config.train_scenes * config.views
+    assert ds.splits == ["train", "val_ic", "test_ic"]
+    sizes = (config.train_scenes, config.val_scenes, config.eval_scenes)
+    assert [ds.num_rows(s) for s in ds.splits] == [n * config.views for n in sizes]
     for split in ds.splits:
         for row in ds.iter_rows(split):
             labels = row["mask"]

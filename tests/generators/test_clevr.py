@@ -24,19 +24,23 @@ def made(tmp_path_factory):
 @pytest.mark.parametrize(("max_objects", "train"), [(4, 5_000), (6, 10_000), (10, 0)])
 def test_paper_presets_have_the_thesis_numbers(max_objects, train):
     config = ClevrConfig.preset("paper", max_objects=max_objects)
-    assert (config.train_images, config.eval_images, config.renderer) == (train, 500, "cycles")
+    val = 500 if train else 0  # model selection needs a training set
+    assert (config.train_images, config.val_images, config.eval_images, config.renderer) == (
+        train, val, 500, "cycles")
     rows = {}
     for spec in Clevr().plan(config):
         rows[spec.split] = rows.get(spec.split, 0) + spec.num_rows
-    assert rows == ({"train": train} if train else {}) | {"test_ic": 500}
+    assert rows == ({"train": train, "val_ic": val} if train else {}) | {"test_ic": 500}
     assert Clevr().dirname(config, "paper") == f"clevr{max_objects}-paper"
     assert ClevrConfig.preset("paper", max_objects=max_objects, train_images=7).train_images == 7
     assert ClevrConfig.preset("small", max_objects=max_objects).renderer == "raster"
 
 
 @pytest.mark.parametrize("override", [{"max_objects": 5}, {"renderer": "povray"}, {"min_visible_pixels": 0},
-                                      {"min_visible_pixels": 10_000}, {"train_images": 0, "eval_images": 0},
-                                      {"eval_images": -1}, {"samples": 0}, {"images_per_shard": 0}])
+                                      {"min_visible_pixels": 10_000},
+                                      {"train_images": 0, "val_images": 0, "eval_images": 0},
+                                      {"eval_images": -1}, {"val_images": -1}, {"samples": 0},
+                                      {"images_per_shard": 0}])
 def test_bad_configs_are_usage_errors(override):
     with pytest.raises(UsageError):
         ClevrConfig.preset("tiny", **override)
@@ -53,7 +57,8 @@ def test_masks_partition_the_image_and_agree_with_the_rendered_instances(made):
     from generators.scene import Camera, rigid
 
     config, ds, _ = made
-    assert set(ds.splits) == {"train", "test_ic"}
+    assert ds.splits == ["train", "val_ic", "test_ic"]
+    assert [ds.num_rows(s) for s in ds.splits] == [config.train_images, config.val_images, config.eval_images]
     for split in ds.splits:
         for row in ds.iter_rows(split):
             n, labels = row["num_objects"], row["mask"]

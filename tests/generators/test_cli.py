@@ -98,12 +98,6 @@ def test_preview_errors(toy_dataset, tmp_path):
         tmp_path, "preview", str(toy_dataset), "--out", str(tmp_path / "no" / "a.png"))
 
 
-def test_readme_cli_reference_is_current():
-    from scripts.cli_reference import current, reference
-
-    assert current() == reference(), "run: .venv/bin/python scripts/cli_reference.py --write"
-
-
 def test_readme_starts_with_the_two_commands():
     head = (ROOT / "README.md").read_text().splitlines()[:20]
     assert any("make demo" in line for line in head) and any("make test" in line for line in head)

@@ -31,15 +31,17 @@ def made(tmp_path_factory):
 def test_paper_preset_has_the_thesis_numbers():
     config = DSpritesConfig.preset("paper")
     assert (config.min_sprites, config.max_sprites) == (2, 5)
-    assert (config.train_images, config.eval_images, IODINE_TRAIN_IMAGES) == (10_000, 500, 13_900)
+    assert (config.train_images, config.val_images, config.eval_images, IODINE_TRAIN_IMAGES) == (
+        10_000, 500, 500, 13_900)
     rows = {}
     for spec in DSprites().plan(config):
         rows[spec.split] = rows.get(spec.split, 0) + spec.num_rows
-    assert rows == {"train": 10_000, "test_ic": 500}
+    assert rows == {"train": 10_000, "val_ic": 500, "test_ic": 500}
 
 
 @pytest.mark.parametrize("override", [{"min_sprites": 0}, {"min_sprites": 4, "max_sprites": 3},
-                                      {"max_sprites": 11}, {"train_images": 0, "eval_images": 0},
+                                      {"max_sprites": 11},
+                                      {"train_images": 0, "val_images": 0, "eval_images": 0},
                                       {"train_images": -1}, {"min_visible_pixels": 0},
                                       {"images_per_shard": 0}])
 def test_bad_configs_are_usage_errors(override):
@@ -55,8 +57,10 @@ def _sprites(row: dict) -> list[Sprite]:
 
 def test_masks_partition_the_image_and_are_the_painted_sprites(made):
     config, ds, _ = made
-    assert set(ds.splits) == {"train", "test_ic"}
-    assert ds.num_rows("train") == config.train_images and ds.num_rows("test_ic") == config.eval_images
+    assert ds.splits == ["train", "val_ic", "test_ic"]
+    assert [ds.num_rows(s) for s in ds.splits] == [config.train_images, config.val_images, config.eval_images]
+    images = {s: {r["image"].tobytes() for r in ds.iter_rows(s, ["image"])} for s in ds.splits}
+    assert not images["val_ic"] & (images["train"] | images["test_ic"])  # held-out images
     counts = set()
     for split in ds.splits:
         for row in ds.iter_rows(split):

@@ -14,7 +14,7 @@ from generators.errors import UsageError
 from generators.framework import RUN_FILE, make_dataset
 from generators.recipe import shard_rng
 from tests.conftest import ROOT, TOY_REF
-from tests.generators.toy_recipe import Toy, ToyConfig
+from tests.generators.toy_recipe import Toy, ToyConfig, ToyWithFiles
 
 
 def _files(root: Path) -> dict[str, bytes]:
@@ -66,6 +66,46 @@ def test_rerun_is_a_no_op_and_a_corrupt_shard_is_remade(tmp_path, toy_dataset):
     fixed = _make(out)
     assert fixed.made == 1
     assert _files(out) == _files(toy_dataset)
+
+
+def test_files_beside_the_shards_are_made_listed_fingerprinted_and_resumed(tmp_path, toy_dataset):
+    from generators.card import fingerprint
+    from generators.dataset import open_dataset
+    from generators.verify import verify_dataset
+
+    config = ToyConfig.preset("tiny")
+    one = make_dataset(ToyWithFiles(), config, str(tmp_path / "one"), preset="tiny", workers=1)
+    make_dataset(ToyWithFiles(), config, str(tmp_path / "two"), preset="tiny", workers=2)
+    assert _files(tmp_path / "one") == _files(tmp_path / "two")
+    card = one.card
+    assert len(card.files) == 5 * config.objects_per_category
+    assert card.files[0].file == "assets/colours/disc-0.txt"
+    assert card.labels == {"centre": {"unit": "pixels", "range": [0, 32]}}
+    assert card.fingerprint == fingerprint(card.shards, card.files) != fingerprint(card.shards)
+    assert _shard_bytes(tmp_path / "one").keys() == _shard_bytes(toy_dataset).keys()
+    ds = open_dataset(tmp_path / "one")
+    assert ds.card == card and ds.file("assets/colours/bar-3.txt").startswith(b"(")
+    with pytest.raises(UsageError, match="no file"):
+        ds.file("data/train-00000-of-00004.parquet")
+    again = make_dataset(ToyWithFiles(), config, str(tmp_path / "one"), preset="tiny", workers=1)
+    assert again.made == 0 and again.card == card
+    victim = tmp_path / "one" / card.files[3].file
+    victim.write_bytes(b"spoilt\n")
+    (tmp_path / "one" / "assets" / "colours" / "extra.txt").write_text("stray")
+    assert verify_dataset(str(tmp_path / "one")) == ["assets/colours/extra.txt: not listed in dataset.json",
+                                                     f"{card.files[3].file}: sha256 differs from the card"]
+    (tmp_path / "one" / "assets" / "colours" / "extra.txt").unlink()
+    make_dataset(ToyWithFiles(), config, str(tmp_path / "one"), preset="tiny", workers=1)
+    assert _files(tmp_path / "one") == _files(tmp_path / "two")
+
+
+def test_a_card_without_files_or_labels_reads_with_both_empty(toy_dataset):
+    from generators.card import DatasetCard
+
+    data = json.loads((toy_dataset / "dataset.json").read_text())
+    del data["files"], data["labels"]
+    card = DatasetCard.from_json(json.dumps(data))
+    assert card.files == [] and card.labels == {} and card.fingerprint == data["fingerprint"]
 
 
 def test_other_config_is_refused_unless_overwrite(tmp_path, toy_dataset):

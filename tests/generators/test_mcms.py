@@ -1,11 +1,13 @@
 """MCMS: config rules, every stored sample inside its occlusion/truncation bounds (recomputed from
-the stored masks and the rebuilt meshes), poses against masks and depth, the three variants."""
+the stored masks and the dataset's meshes), poses against masks and depth, the meshes the dataset
+holds, the three variants."""
 
 from __future__ import annotations
 
 import numpy as np
 import pytest
 
+from generators.card import fingerprint
 from generators.datasets import mcms
 from generators.datasets.mcms import MCMS, MCMSConfig
 from generators.errors import UsageError
@@ -71,12 +73,8 @@ def test_bad_configs_are_usage_errors(override):
         MCMSConfig.preset("tiny", **override)
 
 
-def _rebuilt(row, k):
-    return mcms.rebuild_asset(row["meshes"][k], row["scales"][k])
-
-
-def _project(asset, R, t, K):
-    cam = np.asarray(asset.mesh.vertices) @ R.T + t
+def _project(mesh, R, t, K):
+    cam = np.asarray(mesh.vertices) @ R.T + t
     uv = cam @ K.T
     return uv[:, :2] / uv[:, 2:3], cam[:, 2]
 
@@ -92,8 +90,8 @@ def test_every_sample_meets_its_occlusion_and_truncation_bounds(occluded):
             occlusion = 1.0 - modal.sum() / amodal[0].sum()
             assert 0.05 - 1e-9 <= occlusion <= 0.2 + 1e-9
             assert occlusion == pytest.approx(row["occlusion"][0])
-            # Not truncated: the rebuilt mesh, at the stored pose, projects inside the image.
-            uv, z = _project(_rebuilt(row, 0), row["R"][0], row["t"][0], row["K"])
+            # Not truncated: the dataset's mesh, at the stored pose, projects inside the image.
+            uv, z = _project(ds.mesh(row["meshes"][0]), row["R"][0], row["t"][0], row["K"])
             h, w = modal.shape
             assert (z > 0).all() and row["truncation"][0] == 0.0
             assert (uv >= -0.5).all() and (uv[:, 0] <= w - 0.5).all() and (uv[:, 1] <= h - 0.5).all()
@@ -106,10 +104,8 @@ def test_poses_sit_on_the_masks_and_the_depth(occluded):
         amodal = mcms.decode_amodal(row["amodal"], row["num_objects"])
         h, w = amodal.shape[1:]
         for k in range(row["num_objects"]):
-            asset = _rebuilt(row, k)
-            assert asset.diameter == pytest.approx(row["diameters"][k])
-            assert np.allclose(asset.keypoints, row["keypoints_3d"][k])
-            uv, z = _project(asset, row["R"][k], row["t"][k], row["K"])
+            mesh = ds.mesh(row["meshes"][k])
+            uv, z = _project(mesh, row["R"][k], row["t"][k], row["K"])
             inside = (uv[:, 0] >= 0) & (uv[:, 1] >= 0) & (uv[:, 0] <= w - 1) & (uv[:, 1] <= h - 1) & (z > 0)
             px = np.round(uv[inside]).astype(int)
             grown = (
@@ -134,6 +130,39 @@ def test_poses_sit_on_the_masks_and_the_depth(occluded):
             R = row["R"][k]
             assert np.allclose(R @ R.T, np.eye(3), atol=1e-9) and np.linalg.det(R) > 0
         assert set(row["categories"][1 : row["num_objects"]]).isdisjoint({row["category"]})
+
+
+def test_the_dataset_holds_the_mesh_of_every_object(occluded):
+    from assets.procedural.measures import diameter
+    from assets.procedural.textures import srgb8
+    from generators.verify import verify_dataset
+
+    config, ds = occluded
+    card = ds.card
+    objects = {o for split in MCMS().splits(config).values() for o in split}
+    assert sorted(f.file for f in card.files) == sorted(mcms.mesh_file(c, i) for c, i in objects)
+    assert card.fingerprint != fingerprint(card.shards)  # the files are part of the data
+    assert verify_dataset(ds.storage.location) == []
+    seen = set()
+    for split in ds.splits:
+        columns = ["num_objects", "categories", "objects", "meshes", "diameters", "extents", "keypoints_3d"]
+        for row in ds.iter_rows(split, columns):
+            for k in range(row["num_objects"]):
+                key = (row["categories"][k], int(row["objects"][k]))
+                assert row["meshes"][k] == mcms.mesh_file(*key)
+                if key in seen:
+                    continue
+                seen.add(key)
+                mesh, asset = ds.mesh(row["meshes"][k]), mcms.scene_asset(config, *key)
+                # exactly the object of the images (object frame, metres, at the stored scale)
+                np.testing.assert_array_equal(mesh.vertices, asset.mesh.vertices)
+                np.testing.assert_array_equal(mesh.faces, asset.mesh.faces)
+                assert diameter(mesh.vertices) == pytest.approx(row["diameters"][k])
+                np.testing.assert_allclose(np.ptp(mesh.vertices, 0), row["extents"][k])
+                np.testing.assert_allclose(asset.keypoints, row["keypoints_3d"][k])
+                colours = {tuple(srgb8(p.material.color)) for p in asset.parts}
+                assert {tuple(c) for c in mesh.visual.vertex_colors[:, :3]} == colours
+    assert seen == objects  # every object shows up in some image
 
 
 def test_card_counts_the_retries(occluded):

@@ -9,6 +9,7 @@ from generators.datasets import turntable
 from generators.datasets.pascal1d import Pascal1D, Pascal1DConfig, pascal_splits
 from generators.datasets.shapenet1d import ELEVATION
 from generators.errors import UsageError
+from generators.rotations import rot_z
 from tests.generators.test_shapenet1d import assert_same_image, check_objects_in_one_split, make, rerender
 
 
@@ -44,11 +45,11 @@ def test_schema_counts_and_splits(made):
 
 def test_label_is_the_relative_azimuth_scaled_to_0_10(made):
     config, ds = made
+    assert ds.card.labels == {"azimuth_norm": {"range": [0.0, 10.0], "period": 10.0}}
     for split in ds.splits:
         for row in ds.iter_rows(split):
             assert 0 <= row["azimuth_norm"] < 10
             assert row["azimuth_norm"] == pytest.approx(row["azimuth"] / (2 * np.pi) * 10, abs=1e-12)
-            np.testing.assert_allclose(row["canonical_R"].T @ row["R"], turntable.rot_z(row["azimuth"]),
-                                       atol=1e-9)
-            frame = rerender(row, config, ELEVATION, row["canonical_R"] @ turntable.rot_z(row["azimuth"]))
+            np.testing.assert_allclose(row["canonical_R"].T @ row["R"], rot_z(row["azimuth"]), atol=1e-9)
+            frame = rerender(row, config, ELEVATION, row["canonical_R"] @ rot_z(row["azimuth"]))
             assert_same_image(turntable.grey(frame.rgb), row["image"])

@@ -8,6 +8,7 @@ import pytest
 from generators.datasets import turntable
 from generators.datasets.shapenet1d import ELEVATION, ShapeNet1D, ShapeNet1DConfig, pose_splits
 from generators.errors import UsageError
+from generators.rotations import rot_z
 
 
 def make(recipe, config, tmp_path_factory, name: str):
@@ -91,6 +92,7 @@ def test_schema_counts_and_splits(made):
 
 def test_label_is_the_azimuth_of_the_stored_pose_relative_to_the_canonical_pose(made):
     config, ds = made
+    assert ds.card.labels == {"azimuth": {"range": [0.0, 2 * np.pi], "period": 2 * np.pi}}
     canonical: dict = {}
     for split in ds.splits:
         for row in ds.iter_rows(split):
@@ -100,10 +102,10 @@ def test_label_is_the_azimuth_of_the_stored_pose_relative_to_the_canonical_pose(
             R0 = canonical.setdefault((row["category"], row["object"]), row["canonical_R"])
             np.testing.assert_array_equal(R0, row["canonical_R"])
             relative = R0.T @ row["R"]
-            np.testing.assert_allclose(relative, turntable.rot_z(azimuth), atol=1e-9)
+            np.testing.assert_allclose(relative, rot_z(azimuth), atol=1e-9)
             assert np.mod(np.arctan2(relative[1, 0], relative[0, 0]), 2 * np.pi) == pytest.approx(azimuth)
             # Rendering the object at the pose the label implies reproduces the stored image.
-            from_label = rerender(row, config, ELEVATION, R0 @ turntable.rot_z(azimuth))
+            from_label = rerender(row, config, ELEVATION, R0 @ rot_z(azimuth))
             assert_same_image(turntable.grey(from_label.rgb), row["image"])
             assert iou(from_label.depth > 0, rerender(row, config, ELEVATION).depth > 0) > 0.99
     # Canonical azimuths differ from object to object.

@@ -6,8 +6,9 @@ import numpy as np
 import pytest
 from scipy.spatial.transform import Rotation
 
+from generators.compositing import BLACK, composite
 from generators.datasets import turntable
-from generators.datasets.shapenet2d import ShapeNet2D, ShapeNet2DConfig, composite
+from generators.datasets.shapenet2d import ShapeNet2D, ShapeNet2DConfig
 from generators.errors import UsageError
 from tests.generators.test_shapenet1d import assert_same_image, check_objects_in_one_split, make, rerender
 
@@ -70,7 +71,7 @@ def test_quaternion_azimuth_and_elevation_describe_the_stored_pose(made):
             np.testing.assert_allclose(relative, _rx(e) @ _ry(-a), atol=1e-9)
             # The stored pose reproduces the object layer (its coverage and its premultiplied
             # colour) and the composite shows the object layer where the object covers a pixel.
-            frame = rerender(row, config, e, background=turntable.BLACK)
+            frame = rerender(row, config, e, background=BLACK)
             rgba = row["object_rgba"]
             assert_same_image(frame.alpha, rgba[..., 3])
             assert_same_image(frame.rgb, np.round(rgba[..., :3] * (rgba[..., 3:] / 255.0)))
@@ -84,6 +85,19 @@ def test_quaternion_azimuth_and_elevation_describe_the_stored_pose(made):
             np.testing.assert_allclose([xs.max(), ys.max()], uv.max(0), atol=1.5)
             inside = rgba[..., 3] == 255
             np.testing.assert_array_equal(row["image"][inside], rgba[..., :3][inside])
+
+
+def test_card_gives_the_axes_the_angles_turn_the_label_about(made):
+    """R @ canonical_R.T = A(e) B(a): A turns about the card's elevation axis, B about its azimuth
+    axis, both fixed in the camera frame (what a task augmentation shifting the angles needs)."""
+    _, ds = made
+    frame = ds.card.labels["quaternion"]
+    assert frame["order"] == "wxyz"
+    elevation_axis, azimuth_axis = np.array(frame["elevation_axis"]), np.array(frame["azimuth_axis"])
+    for row in ds.iter_rows("train", ["R", "canonical_R", "azimuth", "elevation"]):
+        A = Rotation.from_rotvec(row["elevation"] * elevation_axis).as_matrix()
+        B = Rotation.from_rotvec(row["azimuth"] * azimuth_axis).as_matrix()
+        np.testing.assert_allclose(row["R"] @ row["canonical_R"].T, A @ B, atol=1e-9)
 
 
 def test_composite_is_the_over_operator():

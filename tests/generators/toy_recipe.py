@@ -17,8 +17,8 @@ import numpy as np
 
 from generators.errors import UsageError
 from generators.features import Array, FloatMap, Image, Value
-from generators.recipe import Recipe, RecipeConfig, Sample, ShardSpec
-from generators.splits import chunks, object_splits
+from generators.recipe import FileSpec, Recipe, RecipeConfig, Sample, ShardSpec
+from generators.splits import chunks, fraction_splits
 
 
 @dataclass(frozen=True)
@@ -83,8 +83,8 @@ class Toy(Recipe):
         }
 
     def plan(self, config: ToyConfig) -> list[ShardSpec]:
-        splits = object_splits(config.train_categories, config.test_categories,
-                               config.objects_per_category, config.held_out)
+        splits = fraction_splits(config.train_categories, config.test_categories,
+                                 config.objects_per_category, config.held_out)
         return [ShardSpec(split, len(group) * config.images_per_object, group)
                 for split, objects in splits.items()
                 for group in chunks(objects, config.objects_per_shard)]
@@ -117,3 +117,21 @@ class Toy(Recipe):
             x, y = (int(round(v)) for v in row["centre"])
             cv2.drawMarker(image, (x, y), (255, 0, 0), cv2.MARKER_CROSS, 6, 1)
         return image
+
+
+class ToyWithFiles(Toy):
+    """The toy recipe with a file beside its shards per object (its colour as text) and label
+    conventions: what the framework does with `Recipe.files` and `Recipe.label_conventions`."""
+
+    name = "toy-files"
+
+    def files(self, config: ToyConfig) -> list[FileSpec]:
+        splits = fraction_splits(config.train_categories, config.test_categories,
+                                 config.objects_per_category, config.held_out)
+        return [FileSpec(f"assets/colours/{c}-{i}.txt", (c, i)) for objs in splits.values() for c, i in objs]
+
+    def make_file(self, config: ToyConfig, spec: FileSpec) -> bytes:
+        return f"{_object_colour(*spec.payload)}\n".encode()
+
+    def label_conventions(self, config: ToyConfig) -> dict[str, dict]:
+        return {"centre": {"unit": "pixels", "range": [0, config.image_size]}}

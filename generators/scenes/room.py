@@ -1,4 +1,4 @@
-"""The room MCMS scenes are staged in: a textured floor and walls, random lights, a camera shell.
+"""The room tabletop scenes are staged in: a textured floor and walls, random lights, a camera shell.
 
 - The floor is a square slab whose top is 1 mm below z = 0 (objects rest on z = 0; the gap keeps
   their bases from tying with the floor in the depth buffer). Four walls stand at its edges, so
@@ -17,6 +17,7 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
+from generators.rotations import rot_z
 from generators.scene import Camera, Light, SceneObject, look_at, rigid
 
 if TYPE_CHECKING:
@@ -59,9 +60,7 @@ def room(half_size: float, wall_height: float, look: int, seed: int) -> list[Sce
     objects = [SceneObject(floor, rigid(t=[0.0, 0.0, -FLOOR_GAP - t / 2]), 0)]
     wall = _slab("wall", (2 * half_size, t, wall_height), look, seed)
     for k in range(4):
-        yaw = k * np.pi / 2
-        c, s = np.cos(yaw), np.sin(yaw)
-        R = np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
+        R = rot_z(k * np.pi / 2)
         centre = R @ np.array([0.0, half_size + t / 2, wall_height / 2 - FLOOR_GAP])
         objects.append(SceneObject(wall, rigid(R, centre), 0))
     return objects
