@@ -96,9 +96,29 @@ def dataset_location(bench: BenchmarkDataset, preset: str) -> tuple[str, Any, An
     return default_dataset_dir(name), recipe, config
 
 
+_VERIFIED: set[tuple[str, str]] = set()  # (folder, fingerprint) checked against the card in this process
+
+
+def check_checksums(dataset: Dataset, location: str) -> None:
+    """Refuse data that does not match its card: every shard and card-listed file is hashed once
+    per dataset and process (about 1 s per GB) before anything reads a row of it."""
+    from generators.verify import checksum_problems
+
+    key = (location, dataset.card.fingerprint)
+    if key in _VERIFIED:
+        return
+    problems = checksum_problems(dataset)
+    if problems:
+        more = f" (and {len(problems) - 1} more)" if len(problems) > 1 else ""
+        raise UsageError(f"{location}: {problems[0]}{more}: the data is corrupt or changed; "
+                         f"`mvgen verify {location}` lists every problem")
+    _VERIFIED.add(key)
+
+
 def ensure_dataset(bench: BenchmarkDataset, preset: str, log=print) -> Dataset:
-    """Open the dataset, generating it first (with a message) if it is not there; a folder that
-    holds another config or seed of the recipe is a usage error, not the benchmark's data."""
+    """Open the dataset, generating it first (with a message) if it is not there, and check its
+    files against the card; a folder that holds another config or seed of the recipe is a usage
+    error, not the benchmark's data."""
     from generators.card import CARD_FILE
     from generators.framework import make_dataset
 
@@ -117,6 +137,7 @@ def ensure_dataset(bench: BenchmarkDataset, preset: str, log=print) -> Dataset:
         what = f"config ({', '.join(changed)})" if changed else "recipe or seed"
         raise UsageError(f"{location} holds another {what} than benchmark dataset {bench.name} at {preset}; "
                          "move it away and rerun to make the benchmark's")
+    check_checksums(dataset, location)
     pinned = bench.fingerprints.get(preset)
     if pinned and card.fingerprint != pinned:
         log(f"warning: {location} has fingerprint {card.fingerprint[:12]}, the registry pins "

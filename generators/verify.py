@@ -10,6 +10,18 @@ from generators.dataset import Dataset, open_dataset
 from generators.shards import file_sha256, schema_matches
 
 
+def checksum_problems(dataset: Dataset) -> list[str]:
+    """The card-listed files (shards and files beside them) that are missing or whose sha256
+    differs from the card: what a consumer must refuse before reading a row."""
+    storage, problems = dataset.storage, []
+    for info in [*dataset.card.shards, *dataset.card.files]:
+        if not storage.exists(info.file):
+            problems.append(f"{info.file}: missing")
+        elif file_sha256(storage, info.file) != info.sha256:
+            problems.append(f"{info.file}: sha256 differs from the card")
+    return problems
+
+
 def verify_dataset(location: str) -> list[str]:
     """Every problem found, one line each naming the file; empty when the dataset is intact."""
     dataset = open_dataset(location)
@@ -21,12 +33,14 @@ def verify_dataset(location: str) -> list[str]:
     for name in storage.listdir("data"):
         if f"data/{name}" not in listed:
             problems.append(f"data/{name}: not listed in {CARD_FILE}")
+    for folder in sorted({f.file.rpartition("/")[0] for f in card.files}):
+        problems += [f"{folder}/{name}: not listed in {CARD_FILE}" for name in storage.listdir(folder)
+                     if f"{folder}/{name}" not in {f.file for f in card.files}]
+    damaged = checksum_problems(dataset)
+    problems += damaged
+    skip = {line.partition(":")[0] for line in damaged}
     for shard in card.shards:
-        if not storage.exists(shard.file):
-            problems.append(f"{shard.file}: missing")
-            continue
-        if file_sha256(storage, shard.file) != shard.sha256:
-            problems.append(f"{shard.file}: sha256 differs from the card")
+        if shard.file in skip:
             continue
         try:
             with storage.open_input(shard.file) as f:
@@ -38,18 +52,4 @@ def verify_dataset(location: str) -> list[str]:
             problems.append(f"{shard.file}: schema differs from the card's features")
         if footer.num_rows != shard.rows:
             problems.append(f"{shard.file}: {footer.num_rows} rows, the card says {shard.rows}")
-    return problems + _file_problems(dataset)
-
-
-def _file_problems(dataset: Dataset) -> list[str]:
-    storage, files = dataset.storage, dataset.card.files
-    listed = {f.file for f in files}
-    problems = [f"{folder}/{name}: not listed in {CARD_FILE}"
-                for folder in sorted({f.file.rpartition("/")[0] for f in files})
-                for name in storage.listdir(folder) if f"{folder}/{name}" not in listed]
-    for info in files:
-        if not storage.exists(info.file):
-            problems.append(f"{info.file}: missing")
-        elif file_sha256(storage, info.file) != info.sha256:
-            problems.append(f"{info.file}: sha256 differs from the card")
     return problems

@@ -288,3 +288,20 @@ def test_negative_seeds_and_workers_are_usage_errors_before_anything_is_written(
         with pytest.raises(UsageError):
             run(cfg, log=lambda m: None)
     assert not any(tmp_path.iterdir())
+
+
+def test_a_run_refuses_data_whose_bytes_differ_from_the_card_naming_the_shard(tmp_path, monkeypatch):
+    from benchmarks import runner
+
+    monkeypatch.setenv("MVSUITE_HOME", str(tmp_path / "home"))
+    data = ensure_dataset(DATASETS.get("toy"), "tiny", log=lambda m: None)
+    shard = next(s for s in data.card.shards if s.split == "train")
+    path = tmp_path / "home" / "datasets" / "toy-tiny" / shard.file
+    raw = bytearray(path.read_bytes())
+    raw[len(raw) // 2] ^= 0x01  # one bit of one label or pixel
+    path.write_bytes(bytes(raw))
+    monkeypatch.setattr(runner, "_VERIFIED", set())  # a fresh process
+    cfg = RunConfig("linear-test", "toy", steps=2, out=str(tmp_path / "runs"))
+    with pytest.raises(UsageError, match=rf"{shard.file}: sha256 differs from the card.*mvgen verify"):
+        run(cfg, log=lambda m: None)
+    assert not cfg.record_path().exists() and not cfg.checkpoint_dir().exists()
