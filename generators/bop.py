@@ -47,6 +47,7 @@ from generators.dataset import Dataset
 from generators.errors import UsageError
 from generators.registry import resolve
 from generators.storage import staged_folder
+from generators.verify import require_intact
 
 DEPTH_SCALES = (0.1, 1.0, 10.0)  # mm per depth unit; the finest that holds an image's farthest pixel
 BOP_SPLITS = {"train": ("train", None), "val_ic": ("val", "ic"), "test_ic": ("test", "ic"),
@@ -98,6 +99,7 @@ def export_bop(dataset: Dataset, out: str | os.PathLike[str], splits: Iterable[s
     target = Path(out)
     if target.exists() and (not target.is_dir() or any(target.iterdir())):
         raise UsageError(f"{target} exists and is not an empty folder")
+    require_intact(dataset)  # the catalogue reads every split, and the models every mesh
     objects, scene_keys = _catalogue(dataset)
     obj_ids = {key: i + 1 for i, key in enumerate(sorted(objects))}
     with staged_folder(target, ".tmp-bop-") as staging:

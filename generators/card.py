@@ -125,17 +125,25 @@ class DatasetCard:
     @classmethod
     def from_json(cls, text: str) -> DatasetCard:
         data = json.loads(text)
+        if not isinstance(data, dict):
+            raise ValueError("not a JSON object")
         if data.get("format_version") != FORMAT_VERSION:
             raise ValueError(f"unsupported card format {data.get('format_version')!r}")
-        card = cls(
-            name=data["name"], description=data["description"], recipe=data["recipe"],
-            recipe_ref=data["recipe_ref"], recipe_version=data["recipe_version"],
-            preset=data["preset"], seed=data["seed"], config=data["config"],
-            features=data["features"], shards=[ShardInfo.from_dict(s) for s in data["shards"]],
-            files=[FileInfo.from_dict(f) for f in data.get("files", [])], labels=data.get("labels", {}),
-            software=data["software"],
-        )
-        if card.fingerprint != data["fingerprint"]:
+        try:
+            card = cls(
+                name=data["name"], description=data["description"], recipe=data["recipe"],
+                recipe_ref=data["recipe_ref"], recipe_version=data["recipe_version"],
+                preset=data["preset"], seed=data["seed"], config=data["config"],
+                features=data["features"], shards=[ShardInfo.from_dict(s) for s in data["shards"]],
+                files=[FileInfo.from_dict(f) for f in data.get("files", [])], labels=data.get("labels", {}),
+                software=data["software"],
+            )
+            fingerprint = card.fingerprint
+        except KeyError as exc:
+            raise ValueError(f"no field {exc.args[0]!r}") from exc
+        except (TypeError, AttributeError) as exc:
+            raise ValueError(f"a field of the wrong type ({exc})") from exc
+        if fingerprint != data.get("fingerprint"):
             raise ValueError("card fingerprint does not match its shard checksums")
         return card
 

@@ -1,12 +1,18 @@
 """``mvgen``: list, make, inspect, verify, preview and export datasets.
 
 ``mvgen list`` imports the recipe modules but never torch or bpy (recipes import those lazily).
+``mvgen make`` checks everything (flags, sizes, output, executor) before it writes or prints anything
+else, so a usage error is the first and only line on stderr. ``info``, ``preview`` and ``export``
+first check the files they read against the card, and refuse a damaged dataset in one line.
 """
 
 from __future__ import annotations
 
 import argparse
+import contextlib
+import signal
 import sys
+from collections.abc import Iterator
 from pathlib import Path
 
 from generators import portable
@@ -34,29 +40,51 @@ def cmd_list(args: argparse.Namespace) -> int:
 
 def cmd_make(args: argparse.Namespace) -> int:
     from generators.config_flags import overrides_from_args
-    from generators.framework import make_dataset
+    from generators.framework import prepare_make
     from generators.progress import ShardProgress
 
     recipe = args.recipe_cls()
     config = recipe.Config.preset(args.preset, **overrides_from_args(args, recipe.Config))
-    out = args.out or default_dataset_dir(recipe.dirname(config, args.preset))
-    progress = ShardProgress(f"mvgen {recipe.name}", quiet=args.quiet)
+    out = args.out if args.out is not None else default_dataset_dir(recipe.dirname(config, args.preset))
+    make = prepare_make(recipe, config, out, seed=args.seed, preset=args.preset, executor=args.executor,
+                        workers=args.workers, address=args.address, overwrite=args.overwrite)
     if warning := portable.warning():
         print(f"mvgen: warning: {warning}", file=sys.stderr)
-    result = make_dataset(recipe, config, out, seed=args.seed, preset=args.preset,
-                          executor=args.executor, workers=args.workers, address=args.address,
-                          overwrite=args.overwrite, progress=progress)
+    with _terminate_as_interrupt():
+        result = make.run(ShardProgress(f"mvgen {recipe.name}", quiet=args.quiet))
+    for warning in result.warnings():
+        print(f"mvgen: warning: {warning}", file=sys.stderr)
     if not args.quiet:
         print(result.summary())
     return 0
+
+
+@contextlib.contextmanager
+def _terminate_as_interrupt() -> Iterator[None]:
+    """SIGTERM (a scheduler's or `kill`'s) stops a make as Ctrl-C does: workers stopped, the
+    journal kept, resumable by the same command."""
+    def interrupt(signum: int, frame: object) -> None:
+        raise KeyboardInterrupt
+
+    try:
+        previous = signal.signal(signal.SIGTERM, interrupt)
+    except ValueError:  # not the main thread: leave SIGTERM alone
+        yield
+        return
+    try:
+        yield
+    finally:
+        signal.signal(signal.SIGTERM, previous)
 
 
 def cmd_info(args: argparse.Namespace) -> int:
     from generators.card import summary
     from generators.dataset import open_dataset
     from generators.preview import recipe_of
+    from generators.verify import require_intact
 
     dataset = open_dataset(args.path)
+    require_intact(dataset)
     print("\n".join([summary(dataset.card), *recipe_of(dataset).info(dataset)]))
     return 0
 
@@ -107,6 +135,10 @@ def cmd_assets_preview(args: argparse.Namespace) -> int:
         raise UsageError(f"unknown category {args.category!r} (see: mvgen assets list)")
     if not 1 <= args.n <= 400:
         raise UsageError(f"--n must be between 1 and 400, got {args.n}")
+    if not 16 <= args.size <= 1024:
+        raise UsageError(f"--size must be between 16 and 1024 pixels, got {args.size}")
+    if not 0 <= args.seed < 2**63:
+        raise UsageError(f"--seed must be in [0, 2**63), got {args.seed}")
     sheet = contact_sheet(args.category, n=args.n, seed=args.seed, size=args.size)
     _write_png(args.out, encode_png(sheet))
     print(f"wrote {args.out} ({args.n} {args.category} instances)")
@@ -117,7 +149,7 @@ def cmd_export_assets(args: argparse.Namespace) -> int:
     from generators.dataset import open_dataset
     from generators.physics.export import export_assets
 
-    count = export_assets(open_dataset(args.path), args.out)
+    count = export_assets(open_dataset(args.path), args.out)  # from the card's config: reads no shard
     print(f"wrote {count} object files under {args.out}")
     return 0
 

@@ -32,9 +32,13 @@ def default_dataset_dir(dirname: str) -> str:
 def recipe_class(name: str):
     """A registered recipe name, or ``package.module:Class`` for a recipe outside mvsuite."""
     from generators.datasets import RECIPES
+    from generators.recipe import Recipe
     from generators.registry import resolve
 
-    return resolve(name) if ":" in name else RECIPES.get(name)
+    cls = resolve(name) if ":" in name else RECIPES.get(name)
+    if not (isinstance(cls, type) and issubclass(cls, Recipe) and hasattr(cls, "Config")):
+        raise UsageError(f"{name!r} is not a recipe (a subclass of generators.recipe.Recipe with a Config)")
+    return cls
 
 
 def importable_working_dir() -> None:

@@ -4,24 +4,12 @@ from __future__ import annotations
 
 import argparse
 import dataclasses
-import types
 import typing
 from typing import Any, Literal
 
-from generators.errors import UsageError
-from generators.recipe import RecipeConfig
+from generators.recipe import RecipeConfig, bounds_text, flag, unwrap_optional
 
-
-def _unwrap_optional(tp: Any) -> Any:
-    if typing.get_origin(tp) in (typing.Union, types.UnionType):
-        args = [a for a in typing.get_args(tp) if a is not type(None)]
-        if len(args) == 1:
-            return args[0]
-    return tp
-
-
-def flag(name: str) -> str:
-    return "--" + name.replace("_", "-")
+__all__ = ["add_config_arguments", "flag", "overrides_from_args"]
 
 
 def add_config_arguments(parser: argparse.ArgumentParser, config_cls: type[RecipeConfig]) -> None:
@@ -29,9 +17,11 @@ def add_config_arguments(parser: argparse.ArgumentParser, config_cls: type[Recip
     hints = typing.get_type_hints(config_cls)
     group = parser.add_argument_group(f"{config_cls.__name__} fields (override the preset)")
     for field in dataclasses.fields(config_cls):
-        tp = _unwrap_optional(hints[field.name])
+        tp = unwrap_optional(hints[field.name])[0]
+        bounds = [k for k in ("min", "max", "above", "below") if k in field.metadata]
+        extra = f"; {bounds_text(field.metadata)}" if bounds else ""
         kwargs: dict[str, Any] = {"dest": field.name, "default": None,
-                                  "help": field.metadata.get("help", "")}
+                                  "help": field.metadata.get("help", "") + extra}
         origin = typing.get_origin(tp)
         if tp is bool:
             kwargs["action"] = argparse.BooleanOptionalAction
@@ -55,12 +45,3 @@ def overrides_from_args(args: argparse.Namespace, config_cls: type[RecipeConfig]
         if value is not None:
             out[field.name] = tuple(value) if isinstance(value, list) else value
     return out
-
-
-def require_at_least(config: RecipeConfig, *names: str, minimum: int = 1) -> None:
-    """A one-line `UsageError` naming the flag when a config field is below ``minimum``."""
-    for name in names:
-        value = getattr(config, name)
-        if value < minimum:
-            bound = "non-negative" if minimum == 0 else f"at least {minimum}"
-            raise UsageError(f"{flag(name)} must be {bound}, got {value}")

@@ -10,6 +10,7 @@ reads one row group and keeps the last one in memory. The files beside the shard
 from __future__ import annotations
 
 import bisect
+import contextlib
 import os
 from collections.abc import Iterator, Sequence
 from typing import TYPE_CHECKING, Any
@@ -34,9 +35,10 @@ class Dataset:
             raise UsageError(f"{self.storage.location} is not a dataset (no {CARD_FILE})")
         try:
             self.card = DatasetCard.from_json(self.storage.read_bytes(CARD_FILE).decode())
-        except (ValueError, KeyError) as exc:
-            raise UsageError(f"{self.storage.location}/{CARD_FILE} is not a valid card: {exc}") from exc
-        self.features: dict[str, Feature] = {n: from_dict(f) for n, f in self.card.features.items()}
+            self.features: dict[str, Feature] = {n: from_dict(f) for n, f in self.card.features.items()}
+        except (OSError, ValueError, KeyError, TypeError, AttributeError) as exc:
+            reason = str(exc).splitlines()[0] if str(exc) else type(exc).__name__
+            raise UsageError(f"{self.storage.location}/{CARD_FILE} is not a valid card: {reason}") from exc
         self._shards: dict[str, list[ShardInfo]] = {}
         for shard in self.card.shards:
             self._shards.setdefault(shard.split, []).append(shard)
@@ -68,9 +70,20 @@ class Dataset:
             raise UsageError(f"no column {unknown[0]!r} (has: {', '.join(self.features)})")
         return tuple(columns)
 
+    @contextlib.contextmanager
+    def _reading(self, file: str) -> Iterator[None]:
+        """A shard that cannot be read (missing, truncated, not Parquet) as a one-line `UsageError`."""
+        try:
+            yield
+        except (OSError, ValueError) as exc:
+            reason = str(exc).splitlines()[0] if str(exc) else type(exc).__name__
+            raise UsageError(f"{self.storage.location}: cannot read {file} ({reason}); "
+                             f"see: mvgen verify {self.storage.location}") from exc
+
     def _parquet(self, file: str) -> pq.ParquetFile:
         if file not in self._files:
-            self._files[file] = pq.ParquetFile(self.storage.open_input(file))
+            with self._reading(file):
+                self._files[file] = pq.ParquetFile(self.storage.open_input(file))
         return self._files[file]
 
     def _decode(self, table: pa.Table, columns: tuple[str, ...]) -> Iterator[dict[str, Any]]:
@@ -84,12 +97,19 @@ class Dataset:
         for shard in self._split(split):
             parquet = self._parquet(shard.file)
             for group in range(parquet.num_row_groups):
-                yield from self._decode(parquet.read_row_group(group, columns=list(cols)), cols)
+                with self._reading(shard.file):
+                    table = parquet.read_row_group(group, columns=list(cols))
+                yield from self._decode(table, cols)
 
     def read_table(self, split: str, columns: Sequence[str]) -> pa.Table:
         """The raw (undecoded) Arrow columns of a whole split, e.g. all labels at once."""
         cols = list(self._columns(columns))
-        return pa.concat_tables(self._parquet(s.file).read(columns=cols) for s in self._split(split))
+        tables = []
+        for shard in self._split(split):
+            parquet = self._parquet(shard.file)
+            with self._reading(shard.file):
+                tables.append(parquet.read(columns=cols))
+        return pa.concat_tables(tables)
 
     def get(self, split: str, index: int, columns: Sequence[str] | None = None) -> dict[str, Any]:
         """Row ``index`` of ``split`` (0-based over the whole split), decoded."""
@@ -109,7 +129,8 @@ class Dataset:
         group = bisect.bisect_right(starts, index) - 1
         key = (shard.file, group, cols)
         if self._cached is None or self._cached[0] != key:
-            self._cached = (key, parquet.read_row_group(group, columns=list(cols)))
+            with self._reading(shard.file):
+                self._cached = (key, parquet.read_row_group(group, columns=list(cols)))
         row = self._cached[1].slice(index - starts[group], 1)
         return next(self._decode(row, cols))
 
@@ -117,7 +138,8 @@ class Dataset:
         """The bytes of a file the card lists beside the shards (``assets/...``)."""
         if name not in self._listed:
             raise UsageError(f"{self.card.name} holds no file {name!r} (made by an older recipe version?)")
-        return self.storage.read_bytes(name)
+        with self._reading(name):
+            return self.storage.read_bytes(name)
 
     def mesh(self, reference: str) -> trimesh.Trimesh:
         """The mesh file ``reference`` (a PLY the card lists, e.g. an MCMS ``meshes`` entry) as a

@@ -3,13 +3,21 @@
 Every executor runs the same top-level function on the same picklable task, one task per shard,
 so the bytes of a shard do not depend on where it was made. Results are handed to ``on_done`` in
 the calling process as each task finishes, which is where progress is recorded.
+
+`check_executor` and `probe_ray` find every mistake in the executor flags before a make writes
+anything; a Ray address is probed with a TCP connection of a few seconds, since ``ray.init`` waits
+minutes for a cluster that is not there. Ctrl-C stops the local pool at once: its workers ignore
+SIGINT, and the calling process, which gets the KeyboardInterrupt, terminates them.
 """
 
 from __future__ import annotations
 
 import contextlib
+import importlib.util
 import multiprocessing
 import os
+import signal
+import socket
 import sys
 from collections.abc import Callable, Sequence
 from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
@@ -26,6 +34,8 @@ EXECUTORS = ("local", "ray")
 # finished are run again in a new pool, as Ray's max_retries does. Their bytes do not depend on the
 # attempt. A task that kills its worker every time stops the run after this many restarts in a row.
 MAX_POOL_RESTARTS = 2
+MAX_WORKERS = 1024  # processes on one machine; more is a typo, not a plan
+RAY_PROBE_SECONDS = 3.0
 _THREAD_VARIABLES = ("LP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS")
 
 
@@ -33,11 +43,62 @@ def default_workers() -> int:
     return len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else os.cpu_count() or 1
 
 
-def check_executor(executor: str, workers: int | None) -> None:
+def check_executor(executor: str, workers: int | None, address: str | None = None) -> None:
+    """The executor flags on their own (no connection is made: see `probe_ray`)."""
     if executor not in EXECUTORS:
         raise UsageError(f"unknown executor {executor!r} (choose from: {', '.join(EXECUTORS)})")
-    if workers is not None and workers < 1:
-        raise UsageError(f"--workers must be at least 1, got {workers}")
+    if workers is not None and (isinstance(workers, bool) or not isinstance(workers, int)
+                                or not 1 <= workers <= MAX_WORKERS):
+        raise UsageError(f"--workers must be in [1, {MAX_WORKERS}], got {workers}")
+    if address is not None and executor != "ray":
+        raise UsageError("--address is the address of a Ray cluster: it needs --executor ray")
+    if executor == "ray":
+        if importlib.util.find_spec("ray") is None:
+            raise UsageError("--executor ray needs Ray: pip install 'mvsuite[cluster]'")
+        if address is not None:
+            _ray_endpoint(address)
+
+
+def _ray_endpoint(address: str) -> tuple[str, int] | None:
+    """(host, port) to probe for a Ray address; None for one that starts a local cluster
+    (``local``) or that Ray resolves itself (``auto``)."""
+    if address in ("local", "auto"):
+        return None
+    rest = address.removeprefix("ray://")
+    host, sep, port = rest.rpartition(":")
+    host = host.strip("[]")  # [::1]:6379
+    if not sep or not host or not port.isdigit() or not 0 < int(port) < 65536 or "/" in rest:
+        raise UsageError(f"--address {address!r} is not HOST:PORT, ray://HOST:PORT, auto or local")
+    return host, int(port)
+
+
+def probe_ray(address: str | None) -> None:
+    """Fail in seconds, as a usage error, when no Ray cluster answers at ``address`` (or at
+    $RAY_ADDRESS when no address is given; neither: a local cluster is started, nothing to probe)."""
+    address = address if address is not None else os.environ.get("RAY_ADDRESS") or None
+    if address is None:
+        return
+    endpoint = _ray_endpoint(address)
+    if address == "auto":
+        try:
+            from ray._private.services import canonicalize_bootstrap_address  # private: may move
+        except ImportError:
+            return
+        try:
+            found = canonicalize_bootstrap_address("auto")
+        except ConnectionError as exc:
+            raise UsageError(f"no Ray cluster for --address auto ({str(exc).split('.')[0]}); start one "
+                             "(ray start --head) or leave out --address") from exc
+        endpoint = _ray_endpoint(found) if found else None
+    if endpoint is None:
+        return
+    try:
+        socket.create_connection(endpoint, timeout=RAY_PROBE_SECONDS).close()
+    except OSError as exc:
+        reason = f"no answer in {RAY_PROBE_SECONDS:g} s" if isinstance(exc, TimeoutError) else (
+            exc.strerror or str(exc)).lower()
+        raise UsageError(f"no Ray cluster at {address} ({reason}); start one (ray start --head) or "
+                         "leave out --address") from exc
 
 
 def run_tasks(
@@ -48,7 +109,7 @@ def run_tasks(
     workers: int | None = None,
     address: str | None = None,
 ) -> None:
-    check_executor(executor, workers)
+    check_executor(executor, workers, address)
     if not tasks:
         return
     if executor == "ray":
@@ -83,10 +144,14 @@ def _run_pool(fn: Callable[[T], R], tasks: Sequence[T], remaining: list[int],
     # One shard per core already fills the machine: single-threaded BLAS and llvmpipe in the
     # workers avoid oversubscription (measured: Distractor generation 118 -> 148 images/s).
     with _single_threaded_children(), ProcessPoolExecutor(
-            min(workers, len(remaining)), mp_context=multiprocessing.get_context("spawn")) as pool:
-        index = {pool.submit(fn, tasks[i]): i for i in remaining}
-        pending = set(index)
+            min(workers, len(remaining)), mp_context=multiprocessing.get_context("spawn"),
+            initializer=_ignore_sigint) as pool:
+        index: dict[Any, int] = {}
+        pending: set[Any] = set()
         try:
+            for i in remaining:  # each submit may start a worker: Ctrl-C may come here, too
+                index[pool.submit(fn, tasks[i])] = i
+            pending = set(index)
             while pending:
                 done, pending = wait(pending, return_when=FIRST_COMPLETED)
                 for future in done:
@@ -94,9 +159,23 @@ def _run_pool(fn: Callable[[T], R], tasks: Sequence[T], remaining: list[int],
                     remaining.remove(index[future])
                     on_done(result)
         except BaseException:
-            for future in pending:
-                future.cancel()
+            # Ctrl-C or a failed task: stop now rather than wait for the running tasks (a Cycles
+            # shard takes minutes); what they were writing is a temporary a rerun removes. The
+            # pool cancels its queued tasks itself: a future cancelled here could be failed again
+            # by the pool when it sees its workers gone (InvalidStateError in its thread).
+            processes = list((getattr(pool, "_processes", None) or {}).values())
+            pool.shutdown(wait=False, cancel_futures=True)
+            for process in processes:
+                process.terminate()
+            for process in processes:
+                process.join()
             raise
+
+
+def _ignore_sigint() -> None:
+    """In a pool worker: Ctrl-C is the calling process's to handle (it terminates the workers), so
+    that no worker prints a KeyboardInterrupt traceback of its own."""
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
 
 
 @contextlib.contextmanager
@@ -121,15 +200,14 @@ def _run_ray(
     workers: int | None,
     address: str | None,
 ) -> None:
-    try:
-        import ray
-    except ImportError as exc:
-        raise UsageError("--executor ray needs Ray: pip install 'mvsuite[cluster]'") from exc
+    import ray
+
+    address = address if address is not None else os.environ.get("RAY_ADDRESS") or None
     started_here = not ray.is_initialized()
     if started_here:
         kwargs: dict[str, Any] = {"address": address, "include_dashboard": False,
                                   "log_to_driver": False, "configure_logging": False}
-        if address is None:
+        if address in (None, "local"):
             # A local cluster: workers see this process's import path (editable installs,
             # recipes outside the package); a remote cluster must have mvsuite installed.
             kwargs["num_cpus"] = workers or default_workers()

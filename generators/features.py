@@ -174,7 +174,10 @@ def to_dict(feature: Feature) -> dict[str, Any]:
 
 def from_dict(data: dict[str, Any]) -> Feature:
     data = dict(data)
-    cls = _KINDS[data.pop("kind")]
+    kind = data.pop("kind", None)
+    if kind not in _KINDS:
+        raise ValueError(f"unknown feature kind {kind!r}")
+    cls = _KINDS[kind]
     return cls(**{k: (tuple(v) if isinstance(v, list) else v) for k, v in data.items()})
 
 

@@ -1,39 +1,70 @@
-"""Making a dataset: plan, seed, build shards on an executor, resume, and write the card.
+"""Making a dataset: check, plan, seed, build shards on an executor, resume, and write the card.
+
+A make has two steps. `prepare_make` finds every mistake in its arguments (seed, executor, Ray
+address, output location, the dataset's size against the free space, what the folder holds) and
+writes nothing; `Make.run` claims the folder and makes the dataset. `make_dataset` does both.
 
 A shard is a pure function of (recipe version, config, seed, shard index). Each one is written
-atomically, so after a crash or a kill every shard file present is complete; a rerun with the same
-arguments verifies those, makes only the missing ones and ends with exactly the files an
-uninterrupted run makes. The files a recipe puts beside its shards (`Recipe.files`, under
-``assets/``) are made on the same executor, a few per task; a rerun keeps those whose checksum
-the card of the same make lists, and makes the others again. The card and Croissant metadata are
-written last.
+atomically, and as each task finishes the make records what it wrote (path, sha256, rows) in its
+journal (`JOURNAL_DIR`: one small record per task, each written atomically). A rerun with the same
+arguments keeps a file only if its sha256 is the one recorded when it was finished (in the journal,
+or in the card of a finished make of the same arguments), remakes every other, and ends with exactly
+the files an uninterrupted run makes: a file damaged after an interruption is remade, not adopted.
+The files a recipe puts beside its shards (`Recipe.files`, under ``assets/``) are made on the same
+executor, a few per task, and resumed the same way. The card and Croissant metadata are written
+last; then the run file and the journal are removed.
+
+``overwrite`` replaces a dataset made with other arguments by removing only what is known to be
+its own: the files its card lists, the files its unfinished make planned (its run file) or
+recorded (its journal), files named as shards under ``data/``, its card, run file, journal and
+temporaries. Anything else stays, and `MakeResult.foreign` names it.
 """
 
 from __future__ import annotations
 
+import dataclasses
 import hashlib
 import json
 import re
 import time
 from dataclasses import dataclass
+from pathlib import Path
 from typing import Any, Protocol
 
-import pyarrow.parquet as pq
-
-from generators.card import CARD_FILE, CROISSANT_FILE, DatasetCard, FileInfo
+from generators.card import CARD_FILE, CROISSANT_FILE, DatasetCard, FileInfo, human_bytes
 from generators.croissant import croissant_json
 from generators.errors import UsageError
-from generators.executor import check_executor, run_tasks
+from generators.executor import check_executor, probe_ray, run_tasks
 from generators.features import Feature, to_dict
-from generators.recipe import FileSpec, Recipe, RecipeConfig, ShardSpec, number_shards, shard_rng
+from generators.recipe import (
+    INT64_MAX,
+    FileSpec,
+    Recipe,
+    RecipeConfig,
+    ShardSpec,
+    SizeEstimate,
+    flag,
+    number_shards,
+    shard_rng,
+)
 from generators.registry import reference_of, resolve
-from generators.shards import ShardInfo, file_sha256, footer_meta, schema_matches, write_shard
-from generators.storage import Storage
+from generators.shards import ShardInfo, file_sha256, write_shard
+from generators.storage import TMP_PREFIX, Storage
 
-RUN_FILE = ".mvgen-run.json"  # present while a make is unfinished; holds its identity
+RUN_FILE = ".mvgen-run.json"  # present while a make is unfinished: its identity and planned files
+JOURNAL_DIR = ".mvgen-journal"  # present while a make is unfinished: what each finished task wrote
 FILES_DIR = "assets"  # where the files beside the shards live
 FILES_PER_TASK = 16
+# Bounds on one dataset, beyond which its plan alone would take minutes and gigabytes: samples (23
+# times the largest paper preset, Distractor's 432,000) and shard files.
+MAX_ROWS = 10_000_000
+MAX_SHARDS = 100_000
+MAX_IMAGE_SIDE = 4096
+MAX_IMAGE_PIXELS = MAX_IMAGE_SIDE**2  # per image; the paper presets' largest is 640 x 480
+_IDENTITY_KEYS = ("recipe", "recipe_version", "config", "seed")
+_OURS = {"data", FILES_DIR, CARD_FILE, CROISSANT_FILE, RUN_FILE, JOURNAL_DIR}
 _SPLIT_NAME = re.compile(r"^[a-z][a-z0-9_]*$")
+_SHARD_NAME = re.compile(r"^data/[a-z][a-z0-9_]*-\d{5}-of-\d{5}\.parquet$")
 _FILE_NAME = re.compile(rf"^{FILES_DIR}(/[A-Za-z0-9_][A-Za-z0-9_.-]*)+$")
 
 
@@ -89,6 +120,7 @@ class MakeResult:
     made: int
     reused: int
     seconds: float
+    foreign: tuple[str, ...] = ()  # what the folder holds that mvgen did not make (kept)
 
     def summary(self) -> str:
         rows_made = self.card.rows
@@ -96,6 +128,14 @@ class MakeResult:
         return (f"{self.card.name}: {len(self.card.shards)} shards ({self.made} made, "
                 f"{self.reused} verified and kept), {rows_made} samples in {self.seconds:.1f} s "
                 f"({rate:.1f} samples/s) -> {self.location}  fingerprint {self.card.fingerprint[:12]}")
+
+    def warnings(self) -> list[str]:
+        if not self.foreign:
+            return []
+        more = len(self.foreign) - 3
+        names = ", ".join(self.foreign[:3]) + (f" and {more} more" if more > 0 else "")
+        return [f"{self.location} also holds {len(self.foreign)} file(s) mvgen did not make, left as "
+                f"they were: {names} (mvgen verify lists those under data/ and {FILES_DIR}/)"]
 
 
 def identity(recipe: Recipe, config: RecipeConfig, seed: int) -> dict[str, Any]:
@@ -107,75 +147,183 @@ def _digest(data: dict[str, Any]) -> str:
     return hashlib.sha256(json.dumps(data, sort_keys=True).encode()).hexdigest()
 
 
-def _existing_identity(storage: Storage) -> dict[str, Any] | None:
-    for name in (RUN_FILE, CARD_FILE):
-        if storage.exists(name):
-            data = json.loads(storage.read_bytes(name))
-            return {k: data[k] for k in ("recipe", "recipe_version", "config", "seed")}
-    return None
-
-
 def _differences(old: dict[str, Any], new: dict[str, Any]) -> list[str]:
     diff = [k for k in ("recipe", "recipe_version", "seed") if old.get(k) != new.get(k)]
-    keys = sorted(set(old["config"]) | set(new["config"]))
-    return diff + [k for k in keys if old["config"].get(k) != new["config"].get(k)]
+    old_config = old["config"] if isinstance(old.get("config"), dict) else {}
+    keys = sorted(set(old_config) | set(new["config"]))
+    return diff + [k for k in keys if old_config.get(k) != new["config"].get(k)]
 
 
-def _claim(storage: Storage, ident: dict[str, Any], overwrite: bool) -> None:
-    """Refuse a folder holding something else (unless overwrite); then mark the make as running."""
-    storage.check_writable()
-    old = _existing_identity(storage)
-    ours = {"data", FILES_DIR, CARD_FILE, CROISSANT_FILE, RUN_FILE}
-    if old is None:
-        foreign = [n for n in storage.listdir("") if n not in ours]
-        if foreign and not overwrite:
-            raise UsageError(f"{storage.location} is not empty and holds no mvgen dataset; "
-                             "choose an empty --out")
-    elif old != ident:
-        if not overwrite:
-            raise UsageError(f"{storage.location} holds a dataset made with a different config "
-                             f"(differs in: {', '.join(_differences(old, ident))}); "
-                             "pass --overwrite or choose another --out")
-    if overwrite and old != ident:
-        for name in (CARD_FILE, CROISSANT_FILE, RUN_FILE, "data", FILES_DIR):
-            storage.delete(name)
-    storage.write_bytes(RUN_FILE, (json.dumps(ident, indent=2) + "\n").encode())
+def _ours(name: str) -> bool:
+    """Whether ``name`` is a path a make writes (and so one a card or journal may name)."""
+    return bool(_SHARD_NAME.match(name) or _FILE_NAME.match(name))
 
 
-def verify_shard(
-    storage: Storage, spec: ShardSpec, features: dict[str, Feature], meta: dict[str, Any],
-    sha256: str | None = None, totals: tuple[str, ...] = (),
-) -> ShardInfo | None:
-    """The info of a finished shard file if it is whole and belongs to this make, else None."""
-    try:
-        with storage.open_input(spec.filename) as f:
-            parquet = pq.ParquetFile(f)
-            footer = parquet.metadata
-            if (footer_meta(footer) != meta or footer.num_rows != spec.num_rows
-                    or not schema_matches(footer, features)):
-                return None
-            table = parquet.read(columns=(["category"] if "category" in features else []) + list(totals))
-    except (OSError, ValueError):
-        return None
-    digest = file_sha256(storage, spec.filename)
-    if sha256 is not None and digest != sha256:
-        return None
-    categories: dict[str, int] = {}
-    if "category" in features:
-        for cat in table.column("category").to_pylist():
-            categories[cat] = categories.get(cat, 0) + 1
-    sums = {n: int(sum(table.column(n).to_pylist())) for n in totals}
-    return ShardInfo(spec.filename, spec.split, footer.num_rows, storage.size(spec.filename),
-                     digest, dict(sorted(categories.items())), sums)
+@dataclass(frozen=True)
+class Previous:
+    """What an output folder holds of an earlier make, read before anything is written."""
+
+    identity: dict[str, Any] | None = None  # of the dataset there; None: no dataset
+    card: DatasetCard | None = None  # its card, if it is finished and the card reads
+    planned: tuple[str, ...] = ()  # what its unfinished make planned (its run file)
+    unreadable: str | None = None  # why its run file, or its card, does not read
 
 
-def _plan(recipe: Recipe, config: RecipeConfig) -> list[ShardSpec]:
+def _read_json(storage: Storage, name: str) -> dict[str, Any]:
+    data = json.loads(storage.read_bytes(name))
+    if not isinstance(data, dict) or not all(k in data for k in _IDENTITY_KEYS):
+        raise ValueError("not an mvgen record")
+    return data
+
+
+def read_previous(storage: Storage) -> Previous:
+    run: dict[str, Any] | None = None
+    if storage.exists(RUN_FILE):
+        try:
+            run = _read_json(storage, RUN_FILE)
+        except (OSError, ValueError) as exc:
+            return Previous(unreadable=f"{RUN_FILE} does not read ({exc})")
+    card = problem = None
+    if storage.exists(CARD_FILE):
+        try:
+            card = DatasetCard.from_json(storage.read_bytes(CARD_FILE).decode())
+        except (OSError, ValueError, KeyError, TypeError, AttributeError) as exc:
+            problem = f"{CARD_FILE} does not read ({exc})"
+    if run is not None:
+        planned = run.get("planned", [])
+        planned = tuple(n for n in planned if isinstance(n, str)) if isinstance(planned, list) else ()
+        return Previous({k: run[k] for k in _IDENTITY_KEYS}, card, planned)
+    if card is not None:
+        return Previous({"recipe": card.recipe, "recipe_version": card.recipe_version,
+                         "config": card.config, "seed": card.seed}, card)
+    return Previous(unreadable=problem)
+
+
+def _journal(storage: Storage) -> list[dict[str, Any]]:
+    """The records of the journal that read (one whose write was cut off was never renamed)."""
+    records = []
+    for name in storage.listdir(JOURNAL_DIR):
+        if name.startswith(TMP_PREFIX) or not name.endswith(".json"):
+            continue
+        try:
+            record = json.loads(storage.read_bytes(f"{JOURNAL_DIR}/{name}"))
+        except (OSError, ValueError):
+            continue
+        if isinstance(record, dict):
+            records.append(record)
+    return records
+
+
+def _record(storage: Storage, digest: str, shards: list[ShardInfo] = (), files: list[FileInfo] = ()) -> None:
+    """Journal what one task wrote, atomically, before the make counts it as done."""
+    first = (shards or files)[0].file
+    data = {"identity": digest, "shards": [s.to_dict() for s in shards],
+            "files": [f.to_dict() for f in files]}
+    storage.makedirs(JOURNAL_DIR)  # also after a concurrent make of the same dataset removed it
+    storage.write_bytes(f"{JOURNAL_DIR}/{hashlib.sha256(first.encode()).hexdigest()[:20]}.json",
+                        json.dumps(data, sort_keys=True).encode())
+
+
+def _recorded(storage: Storage, previous: Previous, ident: dict[str, Any]) -> dict[str, ShardInfo | FileInfo]:
+    """What was recorded of each file of this make when it was finished: the card of a finished
+    make of the same arguments, and the journal of an interrupted one."""
+    known: dict[str, ShardInfo | FileInfo] = {}
+    card = previous.card
+    if card is not None and (card.recipe, card.recipe_version, card.config, card.seed) == tuple(
+            ident[k] for k in _IDENTITY_KEYS):
+        known.update((s.file, s) for s in [*card.shards, *card.files])
+    digest = _digest(ident)
+    for record in _journal(storage):
+        if record.get("identity") != digest:
+            continue
+        try:
+            known.update((s["file"], ShardInfo.from_dict(s)) for s in record.get("shards", []))
+            known.update((f["file"], FileInfo.from_dict(f)) for f in record.get("files", []))
+        except (TypeError, KeyError, AttributeError):
+            continue
+    return known
+
+
+def _owned(storage: Storage, previous: Previous) -> set[str]:
+    """The files an earlier make is known to have written or planned (see the module docstring)."""
+    names = set(previous.planned)
+    if previous.card is not None:
+        names |= {s.file for s in [*previous.card.shards, *previous.card.files]}
+    for record in _journal(storage):
+        for entry in [*record.get("shards", []), *record.get("files", [])]:
+            if isinstance(entry, dict) and isinstance(entry.get("file"), str):
+                names.add(entry["file"])
+    names |= set(storage.walk("data")[0])
+    return {n for n in names if _ours(n)}
+
+
+def _remove(storage: Storage, names: set[str]) -> None:
+    """Delete ``names``, the make's own bookkeeping and temporaries, and the folders under data/
+    and assets/ this leaves empty."""
+    for name in sorted(names) + [CARD_FILE, CROISSANT_FILE, JOURNAL_DIR, RUN_FILE]:
+        storage.delete(name)
+    storage.remove_temporaries("")
+    for top in ("data", FILES_DIR):
+        files, folders = storage.walk(top)
+        for name in files:
+            if name.rpartition("/")[2].startswith(TMP_PREFIX):
+                storage.delete(name)
+        for folder in sorted(folders, key=lambda f: -f.count("/")) + [top]:
+            if storage.exists(folder) and not storage.listdir(folder):
+                storage.delete(folder)
+
+
+def _foreign(storage: Storage, planned: set[str]) -> list[str]:
+    """What the folder holds besides a make's files: names at its top other than mvgen's, and
+    files under data/ and assets/ other than ``planned`` (and temporaries)."""
+    top = [n for n in storage.listdir("") if n not in _OURS and not n.startswith(TMP_PREFIX)]
+    inner = [name for folder in ("data", FILES_DIR) for name in storage.walk(folder)[0]
+             if name not in planned and not name.rpartition("/")[2].startswith(TMP_PREFIX)]
+    return sorted(top + inner)
+
+
+def check_seed(seed: int) -> None:
+    if isinstance(seed, bool) or not isinstance(seed, int) or not 0 <= seed <= INT64_MAX:
+        raise UsageError(f"--seed must be in [0, {INT64_MAX}], got {seed}")
+
+
+def check_size(name: str, estimate: SizeEstimate) -> None:
+    """Refuse a dataset too big to make at all: images over `MAX_IMAGE_PIXELS`, more than
+    `MAX_ROWS` samples, or none."""
+    width, height = estimate.image_size
+    if width * height > MAX_IMAGE_PIXELS:
+        raise UsageError(f"{name}: images of {width}x{height} pixels are larger than the "
+                         f"{MAX_IMAGE_PIXELS:,} pixels ({MAX_IMAGE_SIDE}x{MAX_IMAGE_SIDE}) mvgen makes")
+    if estimate.rows == 0:
+        raise UsageError(f"{name}: this config plans no samples")
+    if estimate.rows > MAX_ROWS:
+        raise UsageError(f"{name} would hold {estimate.rows:,} samples (about "
+                         f"{human_bytes(estimate.bytes)}), more than the {MAX_ROWS:,} of one mvgen dataset")
+
+
+def check_space(name: str, estimate: SizeEstimate, storage: Storage, reusable: int) -> None:
+    """Refuse a dataset that would not fit in the free space of local storage (plus ``reusable``,
+    the bytes of an earlier make there that this one keeps or replaces)."""
+    free = storage.free_bytes()
+    if free is not None and estimate.bytes > free + reusable:
+        held = f" (and {human_bytes(reusable)} in the dataset there)" if reusable else ""
+        raise UsageError(f"{name} would take about {human_bytes(estimate.bytes)} ({estimate.rows:,} "
+                         f"samples), and {storage.location} has {human_bytes(free)} free{held}")
+
+
+def _plan(recipe: Recipe, config: RecipeConfig, rows: int) -> list[ShardSpec]:
     specs = number_shards(recipe.plan(config))
-    if not specs:
-        raise UsageError(f"{recipe.name}: this config plans no samples")
     for spec in specs:
         if not _SPLIT_NAME.match(spec.split):
             raise ValueError(f"{recipe.name}: bad split name {spec.split!r}")
+    if sum(spec.num_rows for spec in specs) != rows:
+        raise ValueError(f"{recipe.name}: num_rows says {rows}, the plan holds "
+                         f"{sum(spec.num_rows for spec in specs)}")
+    if len(specs) > MAX_SHARDS:
+        per_shard = [flag(f.name) for f in dataclasses.fields(config) if f.name.endswith("_per_shard")]
+        hint = f"; raise {per_shard[0]}" if per_shard else ""
+        raise UsageError(f"{recipe.name}: this config plans {len(specs):,} shards, more than the "
+                         f"{MAX_SHARDS:,} of one mvgen dataset{hint}")
     return specs
 
 
@@ -190,7 +338,154 @@ def _file_specs(recipe: Recipe, config: RecipeConfig) -> list[FileSpec]:
     return specs
 
 
-def make_dataset(
+def _inspect(storage: Storage, ident: dict[str, Any], overwrite: bool) -> tuple[Previous, int]:
+    """What the folder holds (read only): the earlier make, and the bytes of its files. Refuses a
+    folder holding something else, unless ``overwrite``."""
+    if not storage.exists(""):
+        return Previous(), 0
+    previous = read_previous(storage)
+    if previous.unreadable and not overwrite:
+        raise UsageError(f"{storage.location}: {previous.unreadable}; pass --overwrite to replace the "
+                         "dataset there, or choose another --out")
+    if previous.identity is None and previous.unreadable is None:
+        foreign = _foreign(storage, set())
+        if foreign and not overwrite:
+            raise UsageError(f"{storage.location} is not empty and holds no mvgen dataset "
+                             f"({foreign[0]}); choose an empty --out")
+    elif previous.identity is not None and previous.identity != ident and not overwrite:
+        raise UsageError(f"{storage.location} holds a dataset made with a different config "
+                         f"(differs in: {', '.join(_differences(previous.identity, ident))}); "
+                         "pass --overwrite or choose another --out")
+    mvgen = previous.identity is not None or previous.unreadable is not None
+    reusable = storage.bytes_under("data") + storage.bytes_under(FILES_DIR) if mvgen else 0
+    return previous, reusable
+
+
+@dataclass
+class Make:
+    """A make that passed every check and has written nothing yet (`prepare_make`)."""
+
+    recipe: Recipe
+    config: RecipeConfig
+    storage: Storage
+    seed: int
+    preset: str | None
+    executor: str
+    workers: int | None
+    address: str | None
+    ident: dict[str, Any]
+    features: dict[str, Feature]
+    specs: list[ShardSpec]
+    file_specs: list[FileSpec]
+    previous: Previous
+    existed: Path | None  # the nearest folder at or above the root that existed (local storage)
+    foreign: tuple[str, ...] = ()
+
+    @property
+    def planned(self) -> set[str]:
+        """Every file this make may write beside its bookkeeping: its shards and files."""
+        return {spec.filename for spec in self.specs} | {spec.name for spec in self.file_specs}
+
+    def _claim(self) -> None:
+        """Replace another dataset if there is one (`prepare_make` refused it without overwrite)
+        and mark the folder as being made: its identity and every file this make may write."""
+        storage, previous = self.storage, self.previous
+        storage.check_writable()
+        if previous.unreadable is not None or (previous.identity not in (None, self.ident)):
+            _remove(storage, _owned(storage, previous))
+        run = {**self.ident, "planned": sorted(self.planned)}
+        storage.write_bytes(RUN_FILE, (json.dumps(run, indent=2) + "\n").encode())
+        self.foreign = tuple(_foreign(storage, self.planned))
+
+    def _kept(self, known: dict[str, ShardInfo | FileInfo], name: str, kind: type) -> bool:
+        """Whether file ``name`` is what was recorded when it was finished; if not, it is deleted."""
+        info = known.get(name)
+        if not self.storage.exists(name):
+            return False
+        if (isinstance(info, kind) and self.storage.size(name) == info.bytes
+                and file_sha256(self.storage, name) == info.sha256):
+            return True
+        self.storage.delete(name)
+        return False
+
+    def _abandon(self) -> None:
+        """After a usage error that a recipe found while making (e.g. objects that cannot be
+        placed), remove what this unfinished make wrote: rerunning it would fail the same way."""
+        finished_before = self.previous.card is not None and self.previous.identity == self.ident
+        if finished_before:
+            return
+        _remove(self.storage, self.planned)
+        if self.existed is not None:
+            self.storage.remove_empty_folders(self.existed)
+        elif not self.storage.listdir(""):
+            self.storage.delete("")
+
+    def run(self, progress: Progress | None = None) -> MakeResult:
+        started = time.perf_counter()
+        storage, recipe, config = self.storage, self.recipe, self.config
+        self._claim()
+        planned = {spec.filename: (spec.split, spec.num_rows) for spec in self.specs}
+        known = {name: info for name, info in _recorded(storage, self.previous, self.ident).items()
+                 if not isinstance(info, ShardInfo) or planned.get(name) == (info.split, info.rows)}
+        storage.makedirs("data")
+        folders = sorted({spec.name.rpartition("/")[0] for spec in self.file_specs})
+        for folder in ["data", JOURNAL_DIR, *folders]:
+            if storage.exists(folder):
+                storage.remove_temporaries(folder)
+
+        meta = {"identity": _digest(self.ident)}
+        finished = {spec.filename: known[spec.filename] for spec in self.specs
+                    if self._kept(known, spec.filename, ShardInfo)}
+        files = {spec.name: known[spec.name] for spec in self.file_specs
+                 if self._kept(known, spec.name, FileInfo)}
+        reused = len(finished)
+        ref = reference_of(type(recipe))
+        tasks: list[ShardTask | FileTask] = [
+            ShardTask(ref, config, self.seed, spec, storage.location, {**meta, "shard": spec.index})
+            for spec in self.specs if spec.filename not in finished]
+        missing = tuple(spec for spec in self.file_specs if spec.name not in files)
+        tasks += [FileTask(ref, config, missing[i:i + FILES_PER_TASK], storage.location)
+                  for i in range(0, len(missing), FILES_PER_TASK)]
+
+        def on_done(result: ShardInfo | list[FileInfo]) -> None:
+            if isinstance(result, list):
+                _record(storage, meta["identity"], files=result)
+                files.update((info.file, info) for info in result)
+                return
+            _record(storage, meta["identity"], shards=[result])
+            finished[result.file] = result
+            if progress is not None:
+                progress.advance(result.rows)
+
+        if progress is not None:
+            progress.start(len(self.specs), reused)
+        try:
+            run_tasks(build, tasks, on_done, self.executor, self.workers, self.address)
+        except UsageError:
+            self._abandon()
+            raise
+        finally:
+            if progress is not None:
+                progress.stop()
+
+        card = DatasetCard(
+            name=recipe.dirname(config, self.preset),
+            description=recipe.description, recipe=recipe.name, recipe_ref=ref,
+            recipe_version=recipe.version, preset=self.preset, seed=self.seed, config=config.to_dict(),
+            features={name: to_dict(f) for name, f in self.features.items()},
+            shards=[finished[spec.filename] for spec in self.specs],
+            files=[files[spec.name] for spec in self.file_specs],
+            labels=recipe.label_conventions(config),
+        )
+        storage.write_bytes(CROISSANT_FILE, croissant_json(card).encode())
+        storage.write_bytes(CARD_FILE, card.to_json().encode())
+        storage.delete(JOURNAL_DIR)
+        storage.delete(RUN_FILE)
+        made = sum(isinstance(task, ShardTask) for task in tasks)
+        return MakeResult(card, storage.location, made, reused, time.perf_counter() - started, self.foreign)
+
+
+def prepare_make(
     recipe: Recipe,
     config: RecipeConfig,
     out: str,
@@ -201,76 +496,32 @@ def make_dataset(
     workers: int | None = None,
     address: str | None = None,
     overwrite: bool = False,
-    progress: Progress | None = None,
-) -> MakeResult:
-    started = time.perf_counter()
-    check_executor(executor, workers)
+) -> Make:
+    """Every check of a make, in the order a user would fix them, before anything is written."""
+    check_seed(seed)
+    check_executor(executor, workers, address)
     storage = Storage(out)
+    storage.check_can_write()
+    name = recipe.dirname(config, preset)
+    estimate = recipe.estimate(config)
+    check_size(name, estimate)
     ident = identity(recipe, config, seed)
-    features = recipe.features(config)
-    specs = _plan(recipe, config)
+    specs = _plan(recipe, config, estimate.rows)
     file_specs = _file_specs(recipe, config)
-    _claim(storage, ident, overwrite)
-    meta = {"identity": _digest(ident)}
-    known: dict[str, str] = {}
-    if storage.exists(CARD_FILE):
-        previous = DatasetCard.from_json(storage.read_bytes(CARD_FILE).decode())
-        known = {s.file: s.sha256 for s in [*previous.shards, *previous.files]}
-    storage.makedirs("data")
-    for folder in ["data", *sorted({spec.name.rpartition("/")[0] for spec in file_specs})]:
-        if storage.exists(folder):
-            storage.remove_temporaries(folder)
-
-    finished: dict[str, ShardInfo] = {}
-    for spec in specs:
-        shard_meta = {**meta, "shard": spec.index}
-        if storage.exists(spec.filename):
-            info = verify_shard(storage, spec, features, shard_meta, known.get(spec.filename), recipe.totals)
-            if info is not None:
-                finished[spec.filename] = info
-            else:
-                storage.delete(spec.filename)
-    reused = len(finished)
-    files: dict[str, FileInfo] = {}
-    for spec in file_specs:
-        sha = known.get(spec.name)
-        if sha is not None and storage.exists(spec.name) and file_sha256(storage, spec.name) == sha:
-            files[spec.name] = FileInfo(spec.name, storage.size(spec.name), sha)
-    ref = reference_of(type(recipe))
-    tasks: list[ShardTask | FileTask] = [
-        ShardTask(ref, config, seed, spec, storage.location, {**meta, "shard": spec.index})
-        for spec in specs if spec.filename not in finished]
-    missing = tuple(spec for spec in file_specs if spec.name not in files)
-    tasks += [FileTask(ref, config, missing[i:i + FILES_PER_TASK], storage.location)
-              for i in range(0, len(missing), FILES_PER_TASK)]
-
-    def on_done(result: ShardInfo | list[FileInfo]) -> None:
-        if isinstance(result, list):
-            files.update((info.file, info) for info in result)
-            return
-        finished[result.file] = result
-        if progress is not None:
-            progress.advance(result.rows)
-
-    if progress is not None:
-        progress.start(len(specs), reused)
     try:
-        run_tasks(build, tasks, on_done, executor, workers, address)
-    finally:
-        if progress is not None:
-            progress.stop()
+        previous, reusable = _inspect(storage, ident, overwrite)
+    except OSError as exc:
+        raise UsageError(f"cannot read {storage.location!r}: {exc}") from exc
+    check_space(name, estimate, storage, reusable)
+    if executor == "ray":
+        probe_ray(address)
+    existed = storage.nearest_existing() if storage.local else None
+    return Make(recipe, config, storage, seed, preset, executor, workers, address, ident,
+                recipe.features(config), specs, file_specs, previous, existed)
 
-    card = DatasetCard(
-        name=recipe.dirname(config, preset),
-        description=recipe.description, recipe=recipe.name, recipe_ref=ref,
-        recipe_version=recipe.version, preset=preset, seed=seed, config=config.to_dict(),
-        features={name: to_dict(f) for name, f in features.items()},
-        shards=[finished[spec.filename] for spec in specs],
-        files=[files[spec.name] for spec in file_specs],
-        labels=recipe.label_conventions(config),
-    )
-    storage.write_bytes(CROISSANT_FILE, croissant_json(card).encode())
-    storage.write_bytes(CARD_FILE, card.to_json().encode())
-    storage.delete(RUN_FILE)
-    made = sum(isinstance(task, ShardTask) for task in tasks)
-    return MakeResult(card, storage.location, made, reused, time.perf_counter() - started)
+
+def make_dataset(recipe: Recipe, config: RecipeConfig, out: str, *, progress: Progress | None = None,
+                 **options: Any) -> MakeResult:
+    """`prepare_make` (``options``: its seed, preset, executor, workers, address, overwrite), then
+    `Make.run`."""
+    return prepare_make(recipe, config, out, **options).run(progress)

@@ -10,9 +10,11 @@ from generators.errors import UsageError
 from generators.features import Image
 from generators.recipe import Recipe
 from generators.registry import resolve
+from generators.verify import require_intact
 
 TILE = 128
 CAPTION = 14
+MAX_TILES = 400
 
 
 def recipe_of(dataset: Dataset) -> Recipe:
@@ -44,7 +46,8 @@ def _tile(pixels: np.ndarray, caption: str, recipe: Recipe, row: dict) -> np.nda
 def contact_sheet(
     dataset: Dataset, n: int = 16, column: str | None = None, split: str | None = None
 ) -> np.ndarray:
-    """A grid of ``n`` samples spread evenly over the chosen split (or all splits)."""
+    """A grid of ``n`` samples spread evenly over the chosen split (or all splits), which are
+    checked against the card first (`require_intact`)."""
     images = [name for name, f in dataset.features.items() if isinstance(f, Image)]
     if column is None:
         if not images:
@@ -52,10 +55,13 @@ def contact_sheet(
         column = images[0]
     elif column not in images:
         raise UsageError(f"{column!r} is not an image column (image columns: {', '.join(images)})")
-    if n < 1:
-        raise UsageError(f"--n must be at least 1, got {n}")
-    recipe = recipe_of(dataset)
+    if not 1 <= n <= MAX_TILES:
+        raise UsageError(f"--n must be in [1, {MAX_TILES}], got {n}")
     splits = [split] if split else dataset.splits
+    for s in splits:
+        dataset.num_rows(s)  # a UsageError for a split the dataset does not have
+    require_intact(dataset, splits, files=False)
+    recipe = recipe_of(dataset)
     picks = []
     for s in splits:
         rows = dataset.num_rows(s)

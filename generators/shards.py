@@ -76,11 +76,13 @@ def write_shard(
     sums: dict[str, int] = dict.fromkeys(totals, 0)
     rows = 0
     storage.makedirs(spec.filename.rpartition("/")[0])
-    with storage.atomic_output(spec.filename) as stream:
-        writer = pq.ParquetWriter(
+    # The writer is closed (its footer written) before the stream, also when a sample fails or
+    # Ctrl-C arrives: else its __del__ writes to a closed stream and prints a traceback. The
+    # temporary it wrote is then deleted by `atomic_output`.
+    with storage.atomic_output(spec.filename) as stream, pq.ParquetWriter(
             stream, schema, compression={**dict.fromkeys(media, "none"), **dict.fromkeys(plain, "zstd")},
             use_dictionary=[n for n in names if isinstance(features[n], Value)], write_statistics=plain,
-        )
+    ) as writer:
         columns: dict[str, list] = {n: [] for n in names}
         pending = 0
         for sample in samples:
@@ -100,7 +102,6 @@ def write_shard(
                 columns, pending = {n: [] for n in names}, 0
         if columns[names[0]] or rows == 0:
             writer.write_table(pa.Table.from_pydict(columns, schema=schema))
-        writer.close()
         if rows != spec.num_rows:
             raise RuntimeError(f"{spec.filename}: recipe made {rows} samples, planned {spec.num_rows}")
     return ShardInfo(spec.filename, spec.split, rows, storage.size(spec.filename),

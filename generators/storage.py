@@ -14,6 +14,7 @@ import uuid
 from collections.abc import Iterator
 from pathlib import Path
 
+import pyarrow as pa
 import pyarrow.fs as pafs
 
 from generators.errors import UsageError
@@ -27,14 +28,18 @@ class Storage:
     def __init__(self, location: str | os.PathLike[str]) -> None:
         location = os.fspath(location)
         self.location = location
+        if not location.strip() or "\0" in location:
+            raise UsageError(f"{location!r} is not a folder or a URI")
         if "://" in location:
             try:
                 self.fs, self.root = pafs.FileSystem.from_uri(location)
-            except (pafs.ArrowInvalid, ValueError, OSError) as exc:
-                raise UsageError(f"cannot open output {location!r}: {exc}") from exc
+            except (pa.ArrowInvalid, ValueError, OSError) as exc:
+                raise UsageError(f"cannot open {location!r}: {str(exc).splitlines()[0]}") from exc
         else:
-            self.fs, self.root = pafs.LocalFileSystem(), os.path.abspath(location)
+            self.fs, self.root = pafs.LocalFileSystem(), location
         self.local = isinstance(self.fs, pafs.LocalFileSystem)
+        if self.local:  # as a plain path: "out/../x" is x, whether or not out exists
+            self.root = os.path.abspath(self.root)
 
     def path(self, rel: str) -> str:
         return f"{self.root.rstrip('/')}/{rel}" if rel else self.root
@@ -49,11 +54,59 @@ class Storage:
         info = self.fs.get_file_info(pafs.FileSelector(self.path(rel), allow_not_found=True))
         return sorted(i.base_name for i in info)
 
+    def walk(self, rel: str) -> tuple[list[str], list[str]]:
+        """(files, folders) below folder ``rel`` at any depth, as paths relative to the root."""
+        start = len(self.root.rstrip("/")) + 1
+        infos = self.fs.get_file_info(pafs.FileSelector(self.path(rel), allow_not_found=True, recursive=True))
+        files = sorted(i.path[start:] for i in infos if i.type == pafs.FileType.File)
+        folders = sorted(i.path[start:] for i in infos if i.type == pafs.FileType.Directory)
+        return files, folders
+
+    def bytes_under(self, rel: str) -> int:
+        """The bytes of the files below folder ``rel``, at any depth."""
+        infos = self.fs.get_file_info(pafs.FileSelector(self.path(rel), allow_not_found=True, recursive=True))
+        return sum(i.size for i in infos if i.type == pafs.FileType.File)
+
+    def nearest_existing(self) -> Path:
+        """The root, or the nearest folder above it that exists (local storage)."""
+        path = Path(self.root)
+        while not path.exists() and path != path.parent:
+            path = path.parent
+        return path
+
+    def remove_empty_folders(self, stop: Path) -> None:
+        """Remove the root and the folders above it while they are empty, up to (not) ``stop``
+        (local storage): undo the folders a make created."""
+        path = Path(self.root)
+        while self.local and stop in path.parents and path.is_dir() and not any(path.iterdir()):
+            path.rmdir()
+            path = path.parent
+
+    def free_bytes(self) -> int | None:
+        """Free space where the root is (or would be made), on local storage; None elsewhere."""
+        if not self.local:
+            return None
+        try:
+            return shutil.disk_usage(self.nearest_existing()).free
+        except OSError:
+            return None
+
     def makedirs(self, rel: str) -> None:
         try:
             self.fs.create_dir(self.path(rel), recursive=True)
         except OSError as exc:
             raise UsageError(f"cannot write to {self.location!r}: {exc}") from exc
+
+    def check_can_write(self) -> None:
+        """Fail early, as a usage error and without writing anything, where the root plainly cannot
+        be written (local storage): it, or the nearest folder above it, is a file or read-only."""
+        if not self.local:
+            return
+        path = self.nearest_existing()
+        if not path.is_dir():
+            raise UsageError(f"cannot write to {self.location!r}: {path} is a file, not a folder")
+        if not os.access(path, os.W_OK | os.X_OK):
+            raise UsageError(f"cannot write to {self.location!r}: {path} is not writable")
 
     def check_writable(self) -> None:
         """Fail early, as a usage error, when the output cannot be written."""

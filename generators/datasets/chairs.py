@@ -40,12 +40,11 @@ from typing import Literal
 
 import numpy as np
 
-from generators.config_flags import require_at_least
 from generators.datasets import masks
 from generators.errors import UsageError
 from generators.features import Array, Value
 from generators.recipe import Sample
-from generators.render import RENDERERS, render
+from generators.render import CYCLES_MAX_SAMPLES, render
 from generators.rotations import rot_z
 from generators.scene import Camera, Light, Scene, SceneObject, intrinsics, look_at, rigid
 
@@ -69,15 +68,18 @@ class ChairsConfig(masks.DiscoveryConfig):
     train_scenes: int = field(default=100, metadata={"help": "training scenes (paper: 5,000)"})
     val_scenes: int = field(default=10, metadata={"help": "val_ic scenes, for model selection (paper: 125)"})
     eval_scenes: int = field(default=10, metadata={"help": "test_ic scenes (paper: 500)"})
-    views: int = field(default=4, metadata={"help": "camera viewpoints per scene"})
-    chair_shapes: int = field(default=200, metadata={"help": "distinct chairs to draw from (paper: 1,200)"})
-    floor_textures: int = field(default=50, metadata={"help": "distinct floor textures"})
+    views: int = field(default=4, metadata={"help": "camera viewpoints per scene", "min": 1})
+    chair_shapes: int = field(default=200, metadata={
+        "help": "distinct chairs to draw from (paper: 1,200; the chairs of a scene differ)",
+        "min": CHAIRS})
+    floor_textures: int = field(default=50, metadata={"help": "distinct floor textures", "min": 1})
     min_visible_pixels: int = field(default=50, metadata={
-        "help": "visible pixels each chair keeps in every view, else it is re-placed"})
+        "help": "visible pixels each chair keeps in every view, else it is re-placed", "min": 1, "max": 500})
     renderer: Literal["raster", "cycles"] = field(default="raster", metadata={"help": "render backend"})
-    samples: int = field(default=128, metadata={"help": "Cycles samples per pixel (denoised)"})
+    samples: int = field(default=128, metadata={"help": "Cycles samples per pixel (denoised)", "min": 1,
+                                                "max": CYCLES_MAX_SAMPLES})
     asset_seed: int = field(default=0, metadata={"help": "seed of the procedural chairs and floors"})
-    scenes_per_shard: int = field(default=25, metadata={"help": "scenes per shard"})
+    scenes_per_shard: int = field(default=25, metadata={"help": "scenes per shard", "min": 1})
 
     SIZES = ("train_scenes", "val_scenes", "eval_scenes")
     PER_SHARD = "scenes_per_shard"
@@ -90,17 +92,7 @@ class ChairsConfig(masks.DiscoveryConfig):
     }
 
     def __post_init__(self) -> None:
-        if self.renderer not in RENDERERS:
-            raise UsageError(f"unknown --renderer {self.renderer!r} (choose from: {', '.join(RENDERERS)})")
         self.check_sizes()
-        require_at_least(self, "views")
-        if self.chair_shapes < CHAIRS:
-            raise UsageError(f"--chair-shapes must be at least {CHAIRS} (the chairs of a scene differ)")
-        require_at_least(self, "floor_textures")
-        if not 1 <= self.min_visible_pixels <= 500:
-            raise UsageError(f"--min-visible-pixels must be in [1, 500], got {self.min_visible_pixels}")
-        require_at_least(self, "samples")
-        require_at_least(self, "asset_seed", minimum=0)
 
 
 @lru_cache(maxsize=64)
@@ -217,6 +209,7 @@ class Chairs(masks.DiscoveryRecipe):
     version = "2.0.0"
     description = "uORF-style scenes of 4 chairs on textured floors, 4 posed views each (RGB 128x128)"
     Config = ChairsConfig
+    image_side = SIZE
 
     def scene_columns(self, config: ChairsConfig):
         return {

@@ -51,12 +51,11 @@ from typing import Any, Literal, Self
 
 import numpy as np
 
-from generators.config_flags import require_at_least
 from generators.datasets import masks
 from generators.errors import UsageError
 from generators.features import Array
 from generators.recipe import Sample
-from generators.render import RENDERERS, render
+from generators.render import CYCLES_MAX_SAMPLES, render
 from generators.rotations import rot_z
 from generators.scene import Camera, Light, Scene, SceneObject, look_at, rigid
 
@@ -95,10 +94,11 @@ class ClevrConfig(masks.DiscoveryConfig):
         "help": "val_ic images, for model selection (paper: 500, none for CLEVR10)"})
     eval_images: int = field(default=50, metadata={"help": "test_ic images (paper: 500)"})
     min_visible_pixels: int = field(default=89, metadata={
-        "help": "visible pixels each object keeps at 128x128, else it is re-placed"})
+        "help": "visible pixels each object keeps at 128x128, else it is re-placed", "min": 1})
     renderer: Literal["raster", "cycles"] = field(default="raster", metadata={"help": "render backend"})
-    samples: int = field(default=128, metadata={"help": "Cycles samples per pixel (denoised)"})
-    images_per_shard: int = field(default=100, metadata={"help": "images per shard"})
+    samples: int = field(default=128, metadata={"help": "Cycles samples per pixel (denoised)", "min": 1,
+                                                "max": CYCLES_MAX_SAMPLES})
+    images_per_shard: int = field(default=100, metadata={"help": "images per shard", "min": 1})
 
     PRESETS = {
         "tiny": {"train_images": 6, "val_images": 3, "eval_images": 3, "images_per_shard": 3},
@@ -117,15 +117,10 @@ class ClevrConfig(masks.DiscoveryConfig):
         return super().preset(name, **overrides)
 
     def __post_init__(self) -> None:
-        if self.max_objects not in PAPER_TRAIN_IMAGES:
-            raise UsageError(f"--max-objects must be 4, 6 or 10, got {self.max_objects}")
-        if self.renderer not in RENDERERS:
-            raise UsageError(f"unknown --renderer {self.renderer!r} (choose from: {', '.join(RENDERERS)})")
         self.check_sizes()
         if not 1 <= self.min_visible_pixels <= SIZE * SIZE // (2 * self.max_objects):
             raise UsageError(f"--min-visible-pixels must be in [1, {SIZE * SIZE // (2 * self.max_objects)}], "
                              f"got {self.min_visible_pixels}")
-        require_at_least(self, "samples")
 
 
 @dataclass
@@ -255,6 +250,7 @@ class Clevr(masks.DiscoveryRecipe):
     version = "2.0.0"
     description = "CLEVR4/6/10-style scenes of 3-10 objects with masks and attributes (RGB 128x128)"
     Config = ClevrConfig
+    image_side = SIZE
 
     def scene_columns(self, config: ClevrConfig):
         m = config.max_objects

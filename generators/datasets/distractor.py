@@ -51,17 +51,19 @@ class DistractorConfig(RecipeConfig):
     train_categories: tuple[str, ...] = ("airplane", "bench", "cabinet", "car", "chair", "display",
                                          "lamp", "loudspeaker", "rifle", "table")
     test_categories: tuple[str, ...] = ("sofa", "vessel")
-    objects_per_category: int = field(default=100, metadata={"help": "objects per category (paper: 1000)"})
+    objects_per_category: int = field(default=100, metadata={
+        "help": "objects per category (paper: 1000; two or more: an image needs a distractor)", "min": 2})
     held_out: float = field(default=0.2, metadata={
-        "help": "fraction of each training category's objects held out (half val_ic, half test_ic)"})
-    views: int = field(default=36, metadata={"help": "images per queried object"})
-    size: int = field(default=128, metadata={"help": "image side in pixels (grey)"})
+        "help": "fraction of each training category's objects held out (half val_ic, half test_ic)",
+        "min": 0.0, "below": 1.0})
+    views: int = field(default=36, metadata={"help": "images per queried object", "min": 1})
+    size: int = field(default=128, metadata={"help": "image side in pixels (grey)", "min": 32})
     renderer: Literal["raster", "cycles"] = field(default="raster", metadata={"help": "render backend"})
     assets: str | None = field(default=None, metadata={
         "help": "a folder of meshes (ShapeNetCore v2 or category/*.obj) instead of the procedural library"})
     asset_seed: int = field(default=0, metadata={"help": "seed of the procedural object library"})
     objects_per_shard: int = field(default=40, metadata={
-        "help": "queried objects per shard; an image's distractor is another object of its shard"})
+        "help": "queried objects per shard; an image's distractor is another object of its shard", "min": 2})
 
     PRESETS = {
         "tiny": {"train_categories": ("car", "chair"), "test_categories": ("sofa",),
@@ -71,14 +73,7 @@ class DistractorConfig(RecipeConfig):
     }
 
     def __post_init__(self) -> None:
-        turntable.check_common(self, min_size=32)
         asset_source.check_categories(self.train_categories, self.test_categories, self.assets)
-        if not 0 <= self.held_out < 1:
-            raise UsageError(f"--held-out must be in [0, 1), got {self.held_out}")
-        if self.objects_per_category < 2:
-            raise UsageError("--objects-per-category must be at least 2 (an image needs a distractor)")
-        if self.objects_per_shard < 2:
-            raise UsageError("--objects-per-shard must be at least 2 (an image needs a distractor)")
 
 
 def interleave(objects: list[tuple[str, int]]) -> list[tuple[str, int]]:
@@ -169,6 +164,10 @@ class Distractor(Recipe):
     def splits(self, config: DistractorConfig) -> dict[str, list[tuple[str, int]]]:
         return fraction_splits(config.train_categories, config.test_categories,
                                config.objects_per_category, config.held_out)
+
+    def num_rows(self, config: DistractorConfig) -> int:
+        categories = len(config.train_categories) + len(config.test_categories)
+        return categories * config.objects_per_category * config.views
 
     def plan(self, config: DistractorConfig) -> list[ShardSpec]:
         asset_source.check_assets(config.assets, dict.fromkeys(

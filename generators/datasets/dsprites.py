@@ -71,15 +71,15 @@ OUTLINES = {s: _outline(s) for s in SHAPES}
 
 @dataclass(frozen=True)
 class DSpritesConfig(masks.DiscoveryConfig):
-    min_sprites: int = field(default=2, metadata={"help": "fewest sprites per image"})
-    max_sprites: int = field(default=5, metadata={"help": "most sprites per image"})
+    min_sprites: int = field(default=2, metadata={"help": "fewest sprites per image", "min": 1, "max": 10})
+    max_sprites: int = field(default=5, metadata={"help": "most sprites per image", "min": 1, "max": 10})
     train_images: int = field(default=1000, metadata={
         "help": "training images (paper: 10,000; 13,900 for IODINE)"})
     val_images: int = field(default=100, metadata={"help": "val_ic images, for model selection (paper: 500)"})
     eval_images: int = field(default=100, metadata={"help": "test_ic images (paper: 500)"})
-    min_visible_pixels: int = field(default=10, metadata={
-        "help": "visible pixels each sprite keeps, else it is drawn again"})
-    images_per_shard: int = field(default=1000, metadata={"help": "images per shard"})
+    min_visible_pixels: int = field(default=10, metadata={  # a small ellipse has about 50 pixels
+        "help": "visible pixels each sprite keeps, else it is drawn again", "min": 1, "max": 40})
+    images_per_shard: int = field(default=1000, metadata={"help": "images per shard", "min": 1})
 
     PRESETS = {
         "tiny": {"train_images": 12, "val_images": 6, "eval_images": 6, "images_per_shard": 6},
@@ -88,12 +88,10 @@ class DSpritesConfig(masks.DiscoveryConfig):
     }
 
     def __post_init__(self) -> None:
-        if not 1 <= self.min_sprites <= self.max_sprites <= 10:
-            raise UsageError(f"need 1 <= --min-sprites <= --max-sprites <= 10, got "
-                             f"{self.min_sprites} and {self.max_sprites}")
+        if not self.min_sprites <= self.max_sprites:
+            raise UsageError(f"need --min-sprites <= --max-sprites, got {self.min_sprites} and "
+                             f"{self.max_sprites}")
         self.check_sizes()
-        if not 1 <= self.min_visible_pixels <= 40:  # a small ellipse has about 50 pixels
-            raise UsageError(f"--min-visible-pixels must be in [1, 40], got {self.min_visible_pixels}")
 
 
 @dataclass
@@ -153,6 +151,7 @@ class DSprites(masks.DiscoveryRecipe):
     version = "2.0.0"
     description = "Multi-dSprites-style images: 2-5 occluding sprites with masks and attributes (RGB 64x64)"
     Config = DSpritesConfig
+    image_side = SIZE
 
     def scene_columns(self, config: DSpritesConfig):
         m = config.max_sprites

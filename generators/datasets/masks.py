@@ -32,7 +32,6 @@ from typing import TYPE_CHECKING, ClassVar
 
 import numpy as np
 
-from generators.config_flags import require_at_least
 from generators.errors import UsageError
 from generators.features import Array, Feature, Image, Value
 from generators.recipe import Recipe, RecipeConfig, Sample, ShardSpec
@@ -64,17 +63,18 @@ class DiscoveryConfig(RecipeConfig):
         return {split: n for split, n in sizes.items() if n}
 
     def check_sizes(self) -> None:
-        values = [getattr(self, name) for name in self.SIZES]
-        if min(values) < 0 or sum(values) == 0:
+        if not any(getattr(self, name) for name in self.SIZES):
             flags = ", ".join(f"--{name.replace('_', '-')}" for name in self.SIZES)
-            raise UsageError(f"{flags} must be >= 0, and not all 0")
-        require_at_least(self, self.PER_SHARD)
+            raise UsageError(f"{flags} must not all be 0")
 
 
 class DiscoveryRecipe(Recipe):
     """Base of the discovery recipes. Subclasses give `scene_columns` (their columns past
     `columns`) and `scene_rows` (the rows of one scene, from its own stream, without ``scene`` and
-    ``category``), and ``rows_per_scene`` where a scene has several images."""
+    ``category``), ``image_side`` (their square images' side in pixels), and ``rows_per_scene``
+    where a scene has several images."""
+
+    image_side: ClassVar[int]
 
     def scene_columns(self, config: DiscoveryConfig) -> dict[str, Feature]:
         raise NotImplementedError
@@ -87,6 +87,12 @@ class DiscoveryRecipe(Recipe):
 
     def features(self, config: DiscoveryConfig) -> dict[str, Feature]:
         return {**columns(), **self.scene_columns(config)}
+
+    def num_rows(self, config: DiscoveryConfig) -> int:
+        return sum(config.split_sizes().values()) * self.rows_per_scene(config)
+
+    def image_size(self, config: DiscoveryConfig) -> tuple[int, int]:
+        return self.image_side, self.image_side
 
     def plan(self, config: DiscoveryConfig) -> list[ShardSpec]:
         per_shard = getattr(config, config.PER_SHARD)

@@ -67,6 +67,7 @@ Choices of ours where the thesis is silent:
 
 from __future__ import annotations
 
+import dataclasses
 import re
 from collections.abc import Iterator
 from dataclasses import dataclass, field
@@ -76,11 +77,10 @@ from typing import TYPE_CHECKING, Literal
 import numpy as np
 
 from generators import asset_source
-from generators.config_flags import require_at_least
 from generators.errors import UsageError
 from generators.features import Array, FloatMap, Image, Value
-from generators.recipe import FileSpec, Recipe, RecipeConfig, Sample, ShardSpec
-from generators.render import RENDERERS, render
+from generators.recipe import FileSpec, Recipe, RecipeConfig, Sample, ShardSpec, SizeEstimate
+from generators.render import CYCLES_MAX_SAMPLES, render
 from generators.splits import chunks, object_splits
 
 if TYPE_CHECKING:
@@ -89,7 +89,6 @@ if TYPE_CHECKING:
 
 MAX_OBJECTS = 5
 SCENES_PER_SHARD = 1_000_000  # scene ids of shard i start at i * SCENES_PER_SHARD
-VARIANTS = ("toy", "pbr", "occlusion")
 TOY_TRAIN = (
     "airplane",
     "bag",
@@ -138,6 +137,7 @@ PBR_TEST = ("birdhouse", "car", "laptop", "piano", "sofa")
 THESIS_OCCLUSION = (0.05, 0.20)
 FOV_Y_DEG = 45.0
 MIN_VISIBLE_PIXELS = 64  # the queried object must show at least this many pixels
+MESH_BYTES = 64 * 1024  # about the size of an object's PLY (40-75 KB in the tiny and small presets)
 
 
 @dataclass(frozen=True)
@@ -150,50 +150,63 @@ class MCMSConfig(RecipeConfig):
         default=0.0,
         metadata={
             "help": "largest occluded fraction of the queried object; > 0 implies --variant occlusion "
-            "(default there: 0.2)"
+            "(default there: 0.2)",
+            "min": 0.0,
+            "below": 1.0,
         },
     )
     min_occlusion: float = field(
-        default=0.05, metadata={"help": "smallest occluded fraction (occlusion variant)"}
+        default=0.05,
+        metadata={"help": "smallest occluded fraction (occlusion variant)", "min": 0.0, "below": 1.0},
     )
     max_truncation: float = field(
         default=0.0,
-        metadata={"help": "largest truncated fraction of the queried object (0: fully inside the image)"},
+        metadata={"help": "largest truncated fraction of the queried object (0: fully inside the image)",
+                  "min": 0.0, "below": 1.0},
     )
     train_categories: tuple[str, ...] = field(default=(), metadata={"help": "default: the variant's 20 / 19"})
     test_categories: tuple[str, ...] = field(default=(), metadata={"help": "default: the variant's 5 unseen"})
     train_objects: int = field(
-        default=6, metadata={"help": "training objects per training category (paper 30)"}
+        default=6, metadata={"help": "training objects per training category (paper 30)", "min": 1}
     )
     val_objects: int = field(default=1, metadata={"help": "val_ic objects per training category (paper 5)"})
     test_objects: int = field(
         default=3, metadata={"help": "test_ic objects per training category (paper 30)"}
     )
     test_cc_objects: int = field(default=3, metadata={"help": "objects per unseen category (paper 30)"})
-    images_per_object: int = field(default=12, metadata={"help": "images per queried object (paper 50)"})
-    views_per_scene: int = field(default=4, metadata={"help": "images per scene (camera azimuths)"})
-    width: int = field(default=256, metadata={"help": "image width in pixels (paper 640)"})
-    height: int = field(default=192, metadata={"help": "image height in pixels (paper 480)"})
+    images_per_object: int = field(default=12, metadata={"help": "images per queried object (paper 50)",
+                                                         "min": 1})
+    views_per_scene: int = field(default=4, metadata={"help": "images per scene (camera azimuths)", "min": 1})
+    width: int = field(default=256, metadata={"help": "image width in pixels (paper 640)", "min": 32})
+    height: int = field(default=192, metadata={"help": "image height in pixels (paper 480)", "min": 32})
     renderer: Literal["raster", "cycles"] = field(default="raster", metadata={"help": "render backend"})
-    samples: int = field(default=16, metadata={"help": "Cycles samples per pixel"})
+    samples: int = field(default=16, metadata={"help": "Cycles samples per pixel", "min": 1,
+                                               "max": CYCLES_MAX_SAMPLES})
     denoise: bool = field(default=True, metadata={"help": "OpenImageDenoise on Cycles renders"})
     object_scale: Literal["tabletop", "real"] = field(
         default="tabletop",
         metadata={"help": "tabletop: rescale objects to --object-diameter; real: the library's sizes"},
     )
     object_diameter: tuple[float, ...] = field(
-        default=(0.10, 0.40), metadata={"help": "diameter range (metres) of tabletop objects"}
+        default=(0.10, 0.40),
+        metadata={"help": "diameter range (metres) of tabletop objects", "length": 2, "above": 0.0,
+                  "max": 100.0},
     )
     camera_distance: tuple[float, ...] = field(
-        default=(1.5, 3.0), metadata={"help": "camera distance range, in diameters of the queried object"}
+        default=(1.5, 3.0),
+        metadata={"help": "camera distance range, in diameters of the queried object", "length": 2,
+                  "above": 0.5, "max": 1000.0},
     )
     camera_elevation_deg: tuple[float, ...] = field(
-        default=(15.0, 60.0), metadata={"help": "camera elevation range above the floor, degrees"}
+        default=(15.0, 60.0),
+        metadata={"help": "camera elevation range above the floor, degrees", "length": 2, "min": 0.0,
+                  "below": 90.0},
     )
     camera_retries: int = field(
-        default=60, metadata={"help": "camera draws per image before the scene is rebuilt"}
+        default=60, metadata={"help": "camera draws per image before the scene is rebuilt", "min": 1}
     )
-    scene_retries: int = field(default=20, metadata={"help": "scene rebuilds per image before giving up"})
+    scene_retries: int = field(default=20, metadata={"help": "scene rebuilds per image before giving up",
+                                                     "min": 1})
     assets: str | None = field(
         default=None,
         metadata={
@@ -205,7 +218,7 @@ class MCMSConfig(RecipeConfig):
         metadata={"help": "a folder of background photographs for the toy variant (default: the library's)"},
     )
     asset_seed: int = field(default=0, metadata={"help": "seed of the procedural object library"})
-    objects_per_shard: int = field(default=8, metadata={"help": "queried objects per shard"})
+    objects_per_shard: int = field(default=8, metadata={"help": "queried objects per shard", "min": 1})
 
     PRESETS = {
         "tiny": {
@@ -236,13 +249,9 @@ class MCMSConfig(RecipeConfig):
 
     def __post_init__(self) -> None:
         set_ = object.__setattr__  # frozen: resolve the implied values once, so the card holds them
-        if not 0.0 <= self.occlusion < 1.0:
-            raise UsageError(f"--occlusion must be in [0, 1), got {self.occlusion}")
         variant = self.variant
         if variant is None:
             variant = "occlusion" if self.occlusion > 0 else "pbr"
-        if variant not in VARIANTS:
-            raise UsageError(f"unknown --variant {variant!r} (choose from: {', '.join(VARIANTS)})")
         if variant != "occlusion" and self.occlusion > 0:
             raise UsageError(
                 f"--occlusion {self.occlusion} contradicts --variant {variant} "
@@ -256,37 +265,15 @@ class MCMSConfig(RecipeConfig):
                 f"--min-occlusion must be in [0, --occlusion), got {self.min_occlusion} "
                 f"with --occlusion {self.occlusion}"
             )
-        if not 0.0 <= self.max_truncation < 1.0:
-            raise UsageError(f"--max-truncation must be in [0, 1), got {self.max_truncation}")
         train, test = (TOY_TRAIN, TOY_TEST) if variant == "toy" else (PBR_TRAIN, PBR_TEST)
         set_(self, "train_categories", tuple(self.train_categories) or train)
         set_(self, "test_categories", tuple(self.test_categories) or test)
         asset_source.check_categories(self.train_categories, self.test_categories, self.assets)
-        if self.renderer not in RENDERERS:
-            raise UsageError(f"unknown --renderer {self.renderer!r} (choose from: {', '.join(RENDERERS)})")
-        require_at_least(
-            self,
-            "train_objects",
-            "images_per_object",
-            "views_per_scene",
-            "samples",
-            "camera_retries",
-            "scene_retries",
-            "objects_per_shard",
-        )
-        require_at_least(self, "val_objects", "test_objects", "test_cc_objects", "asset_seed", minimum=0)
-        require_at_least(self, "width", "height", minimum=32)
-        for name, lo in (("object_diameter", 0.0), ("camera_distance", 0.5)):
-            value = getattr(self, name)
-            if len(value) != 2 or not lo < value[0] <= value[1]:
-                raise UsageError(
-                    f"--{name.replace('_', '-')} takes LOW HIGH with {lo} < LOW <= HIGH, got {value}"
-                )
-        el = self.camera_elevation_deg
-        if len(el) != 2 or not 0.0 <= el[0] <= el[1] < 90.0:
-            raise UsageError(f"--camera-elevation-deg takes LOW HIGH in [0, 90), got {el}")
-        if self.object_scale not in ("tabletop", "real"):
-            raise UsageError(f"--object-scale must be tabletop or real, got {self.object_scale!r}")
+        for name in ("object_diameter", "camera_distance", "camera_elevation_deg"):
+            low, high = getattr(self, name)
+            if not low <= high:
+                raise UsageError(f"--{name.replace('_', '-')} takes LOW HIGH with LOW <= HIGH, "
+                                 f"got {low:g} {high:g}")
 
     @property
     def multi(self) -> bool:
@@ -379,6 +366,14 @@ class MCMS(Recipe):
         counts = (config.train_objects, config.val_objects, config.test_objects)
         return object_splits(config.train_categories, config.test_categories, counts, config.test_cc_objects)
 
+    def num_rows(self, config: MCMSConfig) -> int:
+        return _num_objects(config) * config.images_per_object
+
+    def estimate(self, config: MCMSConfig) -> SizeEstimate:
+        """`Recipe.estimate` plus the meshes (one per object, MESH_BYTES each, about)."""
+        shards = super().estimate(config)
+        return dataclasses.replace(shards, bytes=shards.bytes + _num_objects(config) * MESH_BYTES)
+
     def plan(self, config: MCMSConfig) -> list[ShardSpec]:
         if config.backgrounds is not None and not Path(config.backgrounds).is_dir():
             raise UsageError(f"--backgrounds {config.backgrounds}: no such folder")
@@ -460,6 +455,12 @@ class MCMS(Recipe):
                 f"truncation {trunc.min():.3f}-{trunc.max():.3f}"
             )
         return lines
+
+
+def _num_objects(config: MCMSConfig) -> int:
+    """The objects of `MCMS.splits`, in closed form."""
+    per_category = config.train_objects + config.val_objects + config.test_objects
+    return len(config.train_categories) * per_category + len(config.test_categories) * config.test_cc_objects
 
 
 def _distractor_pool(split: str, by_split: dict[str, list[tuple[str, int]]]) -> list[tuple[str, int]]:

@@ -28,7 +28,6 @@ import numpy as np
 from generators import asset_source
 from generators.datasets import turntable
 from generators.datasets.shapenet1d import ELEVATION, draw_angle
-from generators.errors import UsageError
 from generators.features import Array, Image, Value
 from generators.recipe import Recipe, RecipeConfig, Sample, ShardSpec
 from generators.splits import chunks
@@ -41,16 +40,16 @@ LABEL_RANGE = 10.0  # the label is azimuth / (2 pi) * LABEL_RANGE
 @dataclass(frozen=True)
 class Pascal1DConfig(RecipeConfig):
     categories: tuple[str, ...] = PASCAL_CATEGORIES
-    train_objects: int = field(default=10, metadata={"help": "training objects in all (paper: 50)"})
+    train_objects: int = field(default=10, metadata={"help": "training objects in all (paper: 50)", "min": 1})
     test_objects: int = field(default=3, metadata={"help": "test objects in all (paper: 15)"})
     val_objects: int = field(default=2, metadata={"help": "validation objects in all (not in the thesis)"})
-    views: int = field(default=100, metadata={"help": "images per object"})
-    size: int = field(default=128, metadata={"help": "image side in pixels (grey)"})
+    views: int = field(default=100, metadata={"help": "images per object", "min": 1})
+    size: int = field(default=128, metadata={"help": "image side in pixels (grey)", "min": 16})
     renderer: Literal["raster", "cycles"] = field(default="raster", metadata={"help": "render backend"})
     assets: str | None = field(default=None, metadata={
         "help": "a folder of meshes (ShapeNetCore v2 or category/*.obj) instead of the procedural library"})
     asset_seed: int = field(default=0, metadata={"help": "seed of the procedural object library"})
-    objects_per_shard: int = field(default=15, metadata={"help": "objects per shard"})
+    objects_per_shard: int = field(default=15, metadata={"help": "objects per shard", "min": 1})
 
     PRESETS = {
         "tiny": {"train_objects": 4, "test_objects": 2, "val_objects": 2, "views": 3, "size": 64},
@@ -59,10 +58,7 @@ class Pascal1DConfig(RecipeConfig):
     }
 
     def __post_init__(self) -> None:
-        turntable.check_common(self)
         asset_source.check_categories(self.categories, (), self.assets)
-        if self.train_objects < 1 or self.test_objects < 0 or self.val_objects < 0:
-            raise UsageError("--train-objects must be >= 1, --test-objects and --val-objects >= 0")
 
 
 def pascal_splits(config: Pascal1DConfig) -> dict[str, list[tuple[str, int]]]:
@@ -89,6 +85,9 @@ class Pascal1D(Recipe):
             "R": Array("float64", (3, 3)), "t": Array("float64", (3,)), "K": Array("float64", (3, 3)),
             "canonical_R": Array("float64", (3, 3)),
         }
+
+    def num_rows(self, config: Pascal1DConfig) -> int:
+        return (config.train_objects + config.test_objects + config.val_objects) * config.views
 
     def plan(self, config: Pascal1DConfig) -> list[ShardSpec]:
         splits = pascal_splits(config)

@@ -27,7 +27,6 @@ import cv2
 import numpy as np
 
 from generators import asset_source
-from generators.config_flags import require_at_least
 from generators.datasets import turntable
 from generators.errors import UsageError
 from generators.features import Array, Image, Value
@@ -51,7 +50,7 @@ class PoseSplitsConfig(RecipeConfig):
     train_categories: tuple[str, ...] = SHAPENET_TRAIN
     test_categories: tuple[str, ...] = SHAPENET_TEST
     objects_per_category: int = field(default=7, metadata={
-        "help": "objects per training category, training plus held out (paper: 60 = 50 + 10)"})
+        "help": "objects per training category, training plus held out (paper: 60 = 50 + 10)", "min": 1})
     held_out_objects: int = field(default=2, metadata={
         "help": "held-out objects per training category, half val_ic, half test_ic (paper: 10)"})
     test_cc_objects: int = field(default=2, metadata={"help": "objects per unseen category (paper: 20)"})
@@ -61,13 +60,13 @@ class PoseSplitsConfig(RecipeConfig):
     assets: str | None = field(default=None, metadata={
         "help": "a folder of meshes (ShapeNetCore v2 or category/*.obj) instead of the procedural library"})
     asset_seed: int = field(default=0, metadata={"help": "seed of the procedural object library"})
-    objects_per_shard: int = field(default=20, metadata={"help": "objects per shard"})
+    objects_per_shard: int = field(default=20, metadata={"help": "objects per shard", "min": 1})
 
 
 @dataclass(frozen=True)
 class ShapeNet1DConfig(PoseSplitsConfig):
-    views: int = field(default=50, metadata={"help": "images per object"})
-    size: int = field(default=128, metadata={"help": "image side in pixels (grey)"})
+    views: int = field(default=50, metadata={"help": "images per object", "min": 1})
+    size: int = field(default=128, metadata={"help": "image side in pixels (grey)", "min": 16})
 
     PRESETS = {
         "tiny": {"train_categories": ("car", "chair"), "test_categories": ("bus",),
@@ -83,15 +82,10 @@ class ShapeNet1DConfig(PoseSplitsConfig):
 
 def check_pose_config(config) -> None:
     """Validation shared with ShapeNet2D (the same categories and splits)."""
-    turntable.check_common(config)
     asset_source.check_categories(config.train_categories, config.test_categories, config.assets)
-    if config.training_size not in TRAINING_SIZES:
-        raise UsageError(f"--training-size must be one of {', '.join(TRAINING_SIZES)}, "
-                         f"got {config.training_size!r}")
     if not 0 <= config.held_out_objects < config.objects_per_category:
         raise UsageError(f"--held-out-objects must be in [0, --objects-per-category), "
                          f"got {config.held_out_objects}")
-    require_at_least(config, "test_cc_objects", minimum=0)
 
 
 def pose_splits(config) -> dict[str, list[tuple[str, int]]]:
@@ -99,10 +93,22 @@ def pose_splits(config) -> dict[str, list[tuple[str, int]]]:
     splits = object_splits(config.train_categories, config.test_categories,
                            held_out_counts(config.objects_per_category, config.held_out_objects),
                            config.test_cc_objects)
-    n_train = config.objects_per_category - config.held_out_objects
-    keep = max(1, round(TRAINING_SIZES[config.training_size] * n_train))
+    keep = training_objects(config)
     splits["train"] = [(c, i) for c, i in splits["train"] if i < keep]
     return splits
+
+
+def training_objects(config) -> int:
+    """Training objects kept per category: the ``training_size`` fraction, at least one."""
+    n_train = config.objects_per_category - config.held_out_objects
+    return min(n_train, max(1, round(TRAINING_SIZES[config.training_size] * n_train)))
+
+
+def pose_rows(config) -> int:
+    """The rows of `pose_plan`, in closed form."""
+    objects = (len(config.train_categories) * (training_objects(config) + config.held_out_objects)
+               + len(config.test_categories) * config.test_cc_objects)
+    return objects * config.views
 
 
 def pose_plan(config) -> list[ShardSpec]:
@@ -147,6 +153,9 @@ class ShapeNet1D(Recipe):
 
     def dirname(self, config: ShapeNet1DConfig, preset: str) -> str:
         return pose_dirname(self.name, config, preset)
+
+    def num_rows(self, config: ShapeNet1DConfig) -> int:
+        return pose_rows(config)
 
     def plan(self, config: ShapeNet1DConfig) -> list[ShardSpec]:
         return pose_plan(config)

@@ -35,6 +35,7 @@ from generators.datasets.shapenet1d import (
     draw_angle,
     pose_dirname,
     pose_plan,
+    pose_rows,
 )
 from generators.errors import UsageError
 from generators.features import Array, Image, Value
@@ -44,12 +45,14 @@ from generators.rotations import quaternion
 
 @dataclass(frozen=True)
 class ShapeNet2DConfig(PoseSplitsConfig):
-    views: int = field(default=30, metadata={"help": "images per object"})
-    size: int = field(default=64, metadata={"help": "image side in pixels (RGB)"})
+    views: int = field(default=30, metadata={"help": "images per object", "min": 1})
+    size: int = field(default=64, metadata={"help": "image side in pixels (RGB)", "min": 16})
     azimuth_range_deg: tuple[float, ...] = field(default=(0.0, 180.0), metadata={
-        "help": "azimuth range relative to the canonical pose, degrees"})
+        "help": "azimuth range relative to the canonical pose, degrees", "length": 2,
+        "min": -360.0, "max": 360.0})
     elevation_range_deg: tuple[float, ...] = field(default=(0.0, 30.0), metadata={
-        "help": "elevation range relative to the canonical pose, degrees"})
+        "help": "elevation range relative to the canonical pose, degrees", "length": 2,
+        "min": 0.0, "below": 90.0})
     backgrounds: str | None = field(default=None, metadata={
         "help": "a folder of background photographs (e.g. SUN2012) instead of the library's"})
 
@@ -63,10 +66,8 @@ class ShapeNet2DConfig(PoseSplitsConfig):
     def __post_init__(self) -> None:
         check_pose_config(self)
         for name, bounds in (("azimuth", self.azimuth_range_deg), ("elevation", self.elevation_range_deg)):
-            if len(bounds) != 2 or not bounds[0] <= bounds[1]:
+            if not bounds[0] <= bounds[1]:
                 raise UsageError(f"--{name}-range-deg takes LOW HIGH with LOW <= HIGH, got {bounds}")
-        if not (0 <= self.elevation_range_deg[0] and self.elevation_range_deg[1] < 90):
-            raise UsageError(f"--elevation-range-deg must lie in [0, 90), got {self.elevation_range_deg}")
 
 
 class ShapeNet2D(Recipe):
@@ -88,6 +89,9 @@ class ShapeNet2D(Recipe):
 
     def dirname(self, config: ShapeNet2DConfig, preset: str) -> str:
         return pose_dirname(self.name, config, preset)
+
+    def num_rows(self, config: ShapeNet2DConfig) -> int:
+        return pose_rows(config)
 
     def plan(self, config: ShapeNet2DConfig) -> list[ShardSpec]:
         if config.backgrounds is not None and not Path(config.backgrounds).is_dir():

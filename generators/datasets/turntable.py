@@ -23,9 +23,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from generators import asset_source
-from generators.config_flags import require_at_least
-from generators.errors import UsageError
-from generators.render import RENDERERS, render
+from generators.render import render
 from generators.rotations import rot_z
 from generators.scene import Camera, Frame, Light, Scene, SceneObject, intrinsics, look_at, rigid
 
@@ -41,17 +39,6 @@ _LIGHTS = (
     Light("directional", np.array([1.0, -2.0, 0.5]), intensity=1.2),
 )
 _AMBIENT = 0.35
-
-
-def check_common(config, *, min_size: int = 16) -> None:
-    """The validation every recipe config shares (fields: renderer, assets, size, views,
-    objects_per_shard, asset_seed)."""
-    if config.renderer not in RENDERERS:
-        raise UsageError(f"unknown --renderer {config.renderer!r} (choose from: {', '.join(RENDERERS)})")
-    if config.size < min_size:
-        raise UsageError(f"--size must be at least {min_size} pixels, got {config.size}")
-    require_at_least(config, "views", "objects_per_shard")
-    require_at_least(config, "asset_seed", minimum=0)
 
 
 @lru_cache(maxsize=96)

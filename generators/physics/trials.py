@@ -30,15 +30,17 @@ PLACEMENT = 0.02  # metres: the object's origin within this of the table centre,
 class GraspConfig(RecipeConfig):
     train_categories: tuple[str, ...] = ()
     test_categories: tuple[str, ...] = ()
-    objects_per_category: int = field(default=20, metadata={"help": "objects per category"})
+    objects_per_category: int = field(default=20, metadata={"help": "objects per category", "min": 1})
     held_out: float = field(default=0.05, metadata={
-        "help": "fraction of each training category's objects held out (half val_ic, half test_ic)"})
-    trials: int = field(default=30, metadata={"help": "grasp trials per object"})
+        "help": "fraction of each training category's objects held out (half val_ic, half test_ic)",
+        "min": 0.0, "below": 1.0})
+    trials: int = field(default=30, metadata={"help": "grasp trials per object", "min": 1})
     homogeneous: bool = field(default=False, metadata={
         "help": "uniform density and friction (a conventional DexNet's data)"})
-    finger_force: float = field(default=15.0, metadata={"help": "gripper force per finger, newtons"})
+    finger_force: float = field(default=15.0, metadata={"help": "gripper force per finger, newtons",
+                                                        "above": 0.0, "max": 200.0})
     asset_seed: int = field(default=0, metadata={"help": "seed of the objects"})
-    objects_per_shard: int = field(default=10, metadata={"help": "objects per shard"})
+    objects_per_shard: int = field(default=10, metadata={"help": "objects per shard", "min": 1})
 
     CATEGORIES: ClassVar[tuple[str, ...]] = ()
 
@@ -51,13 +53,6 @@ class GraspConfig(RecipeConfig):
             raise UsageError("a category cannot be both a training and a test category")
         if not self.train_categories:
             raise UsageError("--train-categories must name at least one category")
-        if not 0 <= self.held_out < 1:
-            raise UsageError(f"--held-out must be in [0, 1), got {self.held_out}")
-        for name in ("objects_per_category", "trials", "objects_per_shard"):
-            if getattr(self, name) < 1:
-                raise UsageError(f"--{name.replace('_', '-')} must be at least 1")
-        if not 0 < self.finger_force <= 200:
-            raise UsageError(f"--finger-force must be in (0, 200] N, got {self.finger_force}")
 
 
 class GraspRecipe(Recipe):
@@ -98,6 +93,13 @@ class GraspRecipe(Recipe):
     def splits(self, config: GraspConfig) -> dict[str, list[tuple[str, int]]]:
         return fraction_splits(config.train_categories, config.test_categories,
                                config.objects_per_category, config.held_out)
+
+    def num_rows(self, config: GraspConfig) -> int:
+        categories = len(config.train_categories) + len(config.test_categories)
+        return categories * config.objects_per_category * config.trials
+
+    def image_size(self, config: GraspConfig) -> tuple[int, int]:
+        return CROP, CROP
 
     def plan(self, config: GraspConfig) -> list[ShardSpec]:
         return [ShardSpec(split, len(group) * config.trials, group)

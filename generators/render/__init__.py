@@ -11,6 +11,7 @@ if TYPE_CHECKING:
     from generators.scene import Frame, Scene
 
 RENDERERS = ("raster", "cycles")
+CYCLES_MAX_SAMPLES = 1 << 24  # the most samples per pixel Blender's Cycles takes (its property's hard max)
 
 
 def render(scene: Scene, renderer: str = "raster", **options) -> Frame:

@@ -206,3 +206,22 @@ def test_bad_inputs_are_one_line_exit_2_and_write_nothing(exported, toy_dataset,
     assert "not an empty folder" in capsys.readouterr().err
     assert sorted(p.name for p in tmp_path.iterdir()) == []  # no temporary folder left behind
     assert sorted(p.name for p in out.parent.iterdir()) == ["ds", "mcms"]
+
+
+@pytest.mark.parametrize("victim", ["shard", "mesh"])
+def test_a_damaged_dataset_is_refused_in_one_line_and_nothing_is_exported(exported, tmp_path, capsys, victim):
+    import shutil
+
+    ds, _ = exported
+    copy = tmp_path / "ds"
+    shutil.copytree(ds.storage.root, copy)
+    name = ds.card.shards[-1].file if victim == "shard" else ds.card.files[0].file
+    data = bytearray((copy / name).read_bytes())
+    data[len(data) // 3] ^= 0x01
+    (copy / name).write_bytes(bytes(data))
+    capsys.readouterr()
+    assert main(["export", "bop", str(copy), "--out", str(tmp_path / "bop"), "--quiet"]) == 2
+    lines = capsys.readouterr().err.strip().splitlines()
+    assert lines == [f"mvgen: error: {copy} is damaged: {name}: sha256 differs from the card; "
+                     f"see: mvgen verify {copy}"]
+    assert not (tmp_path / "bop").exists() and [p.name for p in tmp_path.iterdir()] == ["ds"]

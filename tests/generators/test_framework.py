@@ -92,8 +92,9 @@ def test_files_beside_the_shards_are_made_listed_fingerprinted_and_resumed(tmp_p
     victim = tmp_path / "one" / card.files[3].file
     victim.write_bytes(b"spoilt\n")
     (tmp_path / "one" / "assets" / "colours" / "extra.txt").write_text("stray")
-    assert verify_dataset(str(tmp_path / "one")) == ["assets/colours/extra.txt: not listed in dataset.json",
-                                                     f"{card.files[3].file}: sha256 differs from the card"]
+    assert verify_dataset(str(tmp_path / "one")) == [
+        "assets/colours/extra.txt: not listed in dataset.json",
+        f"{card.files[3].file}: sha256 differs from the card (7 bytes, the card says {card.files[3].bytes})"]
     (tmp_path / "one" / "assets" / "colours" / "extra.txt").unlink()
     make_dataset(ToyWithFiles(), config, str(tmp_path / "one"), preset="tiny", workers=1)
     assert _files(tmp_path / "one") == _files(tmp_path / "two")

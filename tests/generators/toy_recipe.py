@@ -20,30 +20,31 @@ from generators.features import Array, FloatMap, Image, Value
 from generators.recipe import FileSpec, Recipe, RecipeConfig, Sample, ShardSpec
 from generators.splits import chunks, fraction_splits
 
+CATEGORIES = ("disc", "square", "ring", "cross", "bar")
+
 
 @dataclass(frozen=True)
 class ToyConfig(RecipeConfig):
     train_categories: tuple[str, ...] = ("disc", "square", "ring", "cross")
     test_categories: tuple[str, ...] = ("bar",)
-    objects_per_category: int = field(default=10, metadata={"help": "objects per category"})
-    images_per_object: int = field(default=6, metadata={"help": "views per object"})
-    image_size: int = field(default=32, metadata={"help": "image side in pixels"})
-    held_out: float = field(default=0.2, metadata={"help": "fraction of objects held out"})
-    objects_per_shard: int = field(default=4, metadata={"help": "objects per shard"})
-    delay: float = field(default=0.0, metadata={"help": "seconds to sleep per sample"})
+    objects_per_category: int = field(default=10, metadata={"help": "objects per category", "min": 1})
+    images_per_object: int = field(default=6, metadata={"help": "views per object", "min": 1})
+    image_size: int = field(default=32, metadata={"help": "image side in pixels", "min": 8})
+    held_out: float = field(default=0.2, metadata={"help": "fraction of objects held out", "min": 0.0,
+                                                   "below": 1.0})
+    objects_per_shard: int = field(default=4, metadata={"help": "objects per shard", "min": 1})
+    delay: float = field(default=0.0, metadata={"help": "seconds to sleep per sample", "min": 0.0,
+                                                "max": 10.0})
 
     PRESETS = {"tiny": {"objects_per_category": 4, "images_per_object": 3, "held_out": 0.5},
                "small": {}, "paper": {"objects_per_category": 100, "images_per_object": 36}}
 
     def __post_init__(self) -> None:
-        if self.objects_per_category < 1 or self.images_per_object < 1:
-            raise UsageError("--objects-per-category and --images-per-object must be at least 1")
-        if self.image_size < 8:
-            raise UsageError(f"--image-size must be at least 8, got {self.image_size}")
-        if not 0 <= self.held_out < 1:
-            raise UsageError(f"--held-out must be in [0, 1), got {self.held_out}")
-        if self.objects_per_shard < 1:
-            raise UsageError("--objects-per-shard must be at least 1")
+        unknown = sorted(set(self.train_categories + self.test_categories) - set(CATEGORIES))
+        if unknown:
+            raise UsageError(f"unknown category {unknown[0]!r} (choose from: {', '.join(CATEGORIES)})")
+        if not self.train_categories:
+            raise UsageError("--train-categories must name at least one category")
 
 
 def _object_colour(category: str, obj: int) -> tuple[int, int, int]:
@@ -81,6 +82,13 @@ class Toy(Recipe):
             "centre": Array("float64", (2,)), "category": Value("string"),
             "object": Value("int64"), "view": Value("int64"),
         }
+
+    def num_rows(self, config: ToyConfig) -> int:
+        categories = len(config.train_categories) + len(config.test_categories)
+        return categories * config.objects_per_category * config.images_per_object
+
+    def image_size(self, config: ToyConfig) -> tuple[int, int]:
+        return config.image_size, config.image_size
 
     def plan(self, config: ToyConfig) -> list[ShardSpec]:
         splits = fraction_splits(config.train_categories, config.test_categories,
