@@ -16,6 +16,8 @@ import torch
 import torch.nn.functional as F
 from torch import nn
 
+from baselines.api import float32
+
 AGGREGATORS = ("mean", "max", "ba", "ca")
 
 
@@ -32,6 +34,7 @@ class Pooling(nn.Module):
         return task[:, None, :].expand(-1, queries.shape[1], -1)
 
 
+@float32
 def gaussian_posterior(mu: torch.Tensor, var: torch.Tensor, prior_mu: torch.Tensor,
                        prior_var: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
     """Posterior of z ~ N(prior_mu, prior_var) after observations r_i ~ N(z, var_i), per dimension.
@@ -92,6 +95,7 @@ class CrossAttention(nn.Module):
     def _split(self, x: torch.Tensor) -> torch.Tensor:
         return x.unflatten(-1, (self.heads, -1)).transpose(1, 2)  # (B, H, N, dim / H)
 
+    @float32
     def weights(self, keys: torch.Tensor, queries: torch.Tensor) -> torch.Tensor:
         """Attention weights (B, H, T, K), rows summing to one."""
         k = F.normalize(self._split(self.project(keys)), dim=-1)

@@ -7,19 +7,62 @@ seed; the runner calls ``train_step`` on training batches, ``predict`` on evalua
 (``predict_context_sizes``, ``task_representation``, ``predict_with_offset_error``) are declared on
 `Method` with a default that every method has. Nothing here knows about files or datasets.
 
+Precision (``PRECISIONS``): a method built with ``precision="bf16"`` runs its forward passes in
+`Method.autocast` (bfloat16 autocast: convolutions and matrix products in bfloat16, parameters and
+optimiser state float32) and computes what needs float32 (losses, decoding, geometry) in functions
+marked `float32`; with ``"fp32"`` both are no-ops, so fp32 results do not depend on them.
+
 Batch types, one per task kind: `Batch` (image regression: images and label vectors) and
 `PoseBatch` (6D pose: RGB-D images as seed points with keypoint offsets).
 """
 
 from __future__ import annotations
 
+import contextlib
+import functools
+from collections.abc import Callable
 from dataclasses import dataclass, fields
-from typing import Any, ClassVar
+from typing import Any, ClassVar, TypeVar
 
 import torch
 from torch import Tensor
 
+from baselines import hyperparameters
+from baselines.hyperparameters import Rule
+
 LABEL_KINDS = ("vector", "angle", "quaternion", "binary")
+PRECISIONS = ("fp32", "bf16")  # what a method computes in: float32, or bfloat16 autocast
+_HALF = (torch.bfloat16, torch.float16)
+_Fn = TypeVar("_Fn", bound=Callable[..., Any])
+
+
+def float32(fn: _Fn) -> _Fn:
+    """Run ``fn`` in float32: its bfloat16 (or float16) tensor arguments cast to float32, and, inside
+    a method's autocast region, autocast off on the device of its first tensor argument.
+
+    For the parts whose numerics need float32 under ``precision="bf16"``: losses (a reduction over
+    many terms, NT-Xent's logits at temperature 0.07), label decoding (bfloat16 holds an angle near
+    2 pi in steps of 1.8 degrees), attention logits, the Gaussian posterior, and pose fitting
+    (mean-shift distances by a matrix product, which autocast would run in bfloat16). With float32 arguments
+    outside autocast (fp32) it calls ``fn`` with the very same arguments, so fp32 results are unchanged.
+    """
+
+    @functools.wraps(fn)
+    def run(*args: Any, **kwargs: Any) -> Any:
+        args = tuple(to_float32(a) for a in args)
+        kwargs = {k: to_float32(v) for k, v in kwargs.items()}
+        device = next((a.device.type for a in (*args, *kwargs.values()) if isinstance(a, Tensor)), "cpu")
+        if not torch.is_autocast_enabled(device):
+            return fn(*args, **kwargs)
+        with torch.autocast(device, enabled=False):
+            return fn(*args, **kwargs)
+
+    return run  # type: ignore[return-value]
+
+
+def to_float32(value: Any) -> Any:
+    """A bfloat16 or float16 tensor as float32; anything else (float64 included) as it is."""
+    return value.float() if isinstance(value, Tensor) and value.dtype in _HALF else value
 
 
 @dataclass
@@ -88,16 +131,28 @@ class Method:
     name: ClassVar[str]
     version: ClassVar[str]
     defaults: ClassVar[dict[str, Any]] = {}
+    rules: ClassVar[dict[str, Rule]] = {}  # what each hyperparameter takes (`baselines.hyperparameters`)
 
     def __init__(self, spec: TaskSpec, hparams: dict[str, Any] | None = None, seed: int = 0,
-                 device: str = "cpu") -> None:
-        unknown = sorted(set(hparams or {}) - set(self.defaults))
-        if unknown:
-            raise ValueError(f"{self.name} has no hyperparameter {unknown[0]!r}")
+                 device: str = "cpu", precision: str = "fp32") -> None:
+        hyperparameters.check(self.name, self.defaults, self.rules, hparams or {})
+        if precision not in PRECISIONS:
+            raise ValueError(f"precision must be one of {', '.join(PRECISIONS)}, got {precision!r}")
         self.spec = spec
         self.hparams = {**self.defaults, **(hparams or {})}
         self.seed = seed
         self.device = torch.device(device)
+        self.precision = precision
+
+    def autocast(self) -> contextlib.AbstractContextManager:
+        """The context a method runs its forward passes in: bfloat16 autocast on its device for
+        ``precision="bf16"``, nothing for fp32. Parameters, gradients and optimiser state stay
+        float32; the backward pass and the optimiser step run outside it (as torch recommends), and
+        the parts that need float32 inside it are marked `float32`. Predictions leave a method in
+        float32 whatever its precision."""
+        if self.precision == "bf16":
+            return torch.autocast(self.device.type, dtype=torch.bfloat16)
+        return contextlib.nullcontext()
 
     @classmethod
     def describe(cls, hparams: dict[str, Any]) -> tuple[list[str], set[str]]:

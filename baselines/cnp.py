@@ -27,15 +27,16 @@ the contexts' r_i, FCL's task representation.
 
 from __future__ import annotations
 
-from typing import Any
+from typing import Any, ClassVar
 
 import torch
 from torch import nn
 from torch.func import functional_call
 
 from baselines.aggregators import AGGREGATORS, BayesianAggregation, Pooling, make_aggregator
-from baselines.api import Batch, Method, TaskSpec
+from baselines.api import Batch, Method, TaskSpec, to_float32
 from baselines.encoders import ConvEncoder
+from baselines.hyperparameters import AT_LEAST_ONE, NON_NEGATIVE, POSITIVE, Rule
 from baselines.losses import LabelHead, nt_xent
 from baselines.meta_regularization import GaussianWeights
 
@@ -128,6 +129,12 @@ class CNP(Method):
         "label_scale": 1.0,  # vector labels are divided by this for training; "image": the image side
         "mr_beta": 0.0,  # MR weight of KL(q(image encoder) || N(0, I)); 0: off
     }
+    rules: ClassVar[dict[str, Rule]] = {
+        "aggregator": Rule(choices=AGGREGATORS), "lr": POSITIVE, "dim": AT_LEAST_ONE,
+        "width": AT_LEAST_ONE, "pool": AT_LEAST_ONE, "label_embedding": AT_LEAST_ONE,
+        "heads": AT_LEAST_ONE, "fcl_weight": NON_NEGATIVE, "temperature": POSITIVE,
+        "label_scale": Rule(0, above=True, choices=("image",)), "mr_beta": NON_NEGATIVE,
+    }
     AGGREGATOR_NAMES = {"mean": "mean", "max": "max", "ba": "BA", "ca": "CA"}
 
     @classmethod
@@ -139,8 +146,8 @@ class CNP(Method):
         return words, {"aggregator", "fcl_weight"}
 
     def __init__(self, spec: TaskSpec, hparams: dict[str, Any] | None = None, seed: int = 0,
-                 device: str = "cpu") -> None:
-        super().__init__(spec, hparams, seed, device)
+                 device: str = "cpu", precision: str = "fp32") -> None:
+        super().__init__(spec, hparams, seed, device, precision)
         hp = self.hparams
         if hp["aggregator"] not in AGGREGATORS:
             choices = ", ".join(AGGREGATORS)
@@ -171,14 +178,15 @@ class CNP(Method):
     def train_step(self, batch: Batch) -> dict[str, float]:
         self.net.train()
         weights = self.mr.sample() if self.mr is not None else None
-        out, pair = self.net(batch.context_x, self.head.inputs(batch.context_y), batch.target_x,
-                             self.head.inputs(batch.target_y) if self.fcl else None, weights)
-        task_loss = self.head.loss(out, batch.target_y)
-        losses = {"task_loss": task_loss}
-        loss = task_loss
-        if pair is not None:
-            losses["fcl_loss"] = nt_xent(*pair, self.hparams["temperature"])
-            loss = loss + self.hparams["fcl_weight"] * losses["fcl_loss"]
+        with self.autocast():  # the losses run in float32 (baselines.api.float32)
+            out, pair = self.net(batch.context_x, self.head.inputs(batch.context_y), batch.target_x,
+                                 self.head.inputs(batch.target_y) if self.fcl else None, weights)
+            task_loss = self.head.loss(out, batch.target_y)
+            losses = {"task_loss": task_loss}
+            loss = task_loss
+            if pair is not None:
+                losses["fcl_loss"] = nt_xent(*pair, self.hparams["temperature"])
+                loss = loss + self.hparams["fcl_weight"] * losses["fcl_loss"]
         if self.mr is not None:
             losses["kl"] = self.mr.kl()
             loss = loss + self.hparams["mr_beta"] * losses["kl"]
@@ -191,7 +199,8 @@ class CNP(Method):
     @torch.no_grad()
     def predict(self, batch: Batch) -> torch.Tensor:
         self.net.eval()
-        out, _ = self.net(batch.context_x, self.head.inputs(batch.context_y), batch.target_x)
+        with self.autocast():
+            out, _ = self.net(batch.context_x, self.head.inputs(batch.context_y), batch.target_x)
         return self.head.labels(out)
 
     @torch.no_grad()
@@ -199,15 +208,18 @@ class CNP(Method):
         """`predict` with the first k contexts of ``batch``, for each k in ``sizes`` (each image
         encoded once: the error-against-context-size curve)."""
         self.net.eval()
-        outs = self.net.outputs_for_sizes(batch.context_x, self.head.inputs(batch.context_y), batch.target_x,
-                                          sizes)
+        with self.autocast():
+            outs = self.net.outputs_for_sizes(batch.context_x, self.head.inputs(batch.context_y),
+                                              batch.target_x, sizes)
         return [self.head.labels(out) for out in outs]
 
     @torch.no_grad()
     def task_representation(self, batch: Batch) -> torch.Tensor:
         """(B, R) task representations from the contexts of ``batch`` (targets unused)."""
         self.net.eval()
-        return self.net.task_representation(batch.context_x, self.head.inputs(batch.context_y))
+        with self.autocast():
+            representation = self.net.task_representation(batch.context_x, self.head.inputs(batch.context_y))
+        return to_float32(representation)
 
     def state_dict(self) -> dict[str, Any]:
         state = {"net": self.net.state_dict(), "opt": self.opt.state_dict(), "steps": self.steps}

@@ -12,6 +12,8 @@ outputs back to labels in the dataset's units. Kinds and losses:
 - ``binary`` (grasp outcomes): binary cross-entropy on a logit; the prediction is the probability.
 
 `nt_xent` is the contrastive loss of FCL (Eq. 3.1-3.2, SimCLR's NT-Xent).
+
+Losses and decoding run in float32 under a bfloat16 method (`baselines.api.float32`).
 """
 
 from __future__ import annotations
@@ -21,7 +23,7 @@ import math
 import torch
 import torch.nn.functional as F
 
-from baselines.api import TaskSpec
+from baselines.api import TaskSpec, float32
 
 _EPS = 1e-12
 
@@ -48,6 +50,7 @@ def quaternion_loss(out: torch.Tensor, q_true: torch.Tensor) -> torch.Tensor:
     return torch.minimum(minus, plus)
 
 
+@float32
 def nt_xent(a: torch.Tensor, b: torch.Tensor, temperature: float) -> torch.Tensor:
     """NT-Xent of SimCLR (Chen et al. 2020) for N positive pairs (a[t], b[t]), shapes (N, R).
 
@@ -107,6 +110,7 @@ class LabelHead:
             return y / self.scale
         return y
 
+    @float32
     def loss(self, out: torch.Tensor, y: torch.Tensor) -> torch.Tensor:
         """Mean training loss of raw outputs (..., out_dim) against labels (..., D)."""
         if self.kind == "angle":
@@ -117,6 +121,7 @@ class LabelHead:
             return F.binary_cross_entropy_with_logits(out, y.to(out.dtype))
         return F.mse_loss(out, y / self.scale)
 
+    @float32
     def labels(self, out: torch.Tensor) -> torch.Tensor:
         """Raw outputs (..., out_dim) -> predictions (..., D) in the labels' units."""
         if self.kind == "angle":

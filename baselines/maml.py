@@ -32,8 +32,9 @@ import torch
 from torch import nn
 from torch.func import functional_call, grad, vmap
 
-from baselines.api import Batch, Method, TaskSpec
+from baselines.api import Batch, Method, TaskSpec, to_float32
 from baselines.encoders import ConvEncoder
+from baselines.hyperparameters import AT_LEAST_ONE, NON_NEGATIVE, POSITIVE, Rule
 from baselines.losses import LabelHead
 from baselines.meta_regularization import GaussianWeights
 
@@ -108,6 +109,11 @@ class MAML(Method):
         "width": 32,  # ConvEncoder base channels
         "pool": 2,  # ConvEncoder's pooled grid side
     }
+    rules: ClassVar[dict[str, Rule]] = {
+        "inner_steps": NON_NEGATIVE, "inner_lr": POSITIVE, "eval_inner_steps": Rule(0, kind=int),
+        "adapt": Rule(choices=("all", "head")), "lr": POSITIVE, "mr_beta": NON_NEGATIVE,
+        "feature_dim": AT_LEAST_ONE, "hidden": AT_LEAST_ONE, "width": AT_LEAST_ONE, "pool": AT_LEAST_ONE,
+    }
     vectorize: bool = True  # vmap over tasks; False runs the per-task loop (tests, perf)
 
     @classmethod
@@ -118,8 +124,8 @@ class MAML(Method):
         return words, {"adapt", "first_order"}
 
     def __init__(self, spec: TaskSpec, hparams: dict[str, Any] | None = None, seed: int = 0,
-                 device: str = "cpu") -> None:
-        super().__init__(spec, hparams, seed, device)
+                 device: str = "cpu", precision: str = "fp32") -> None:
+        super().__init__(spec, hparams, seed, device, precision)
         h = self.hparams
         if h["adapt"] not in ("all", "head"):
             raise ValueError(f"maml: adapt must be 'all' or 'head', got {h['adapt']!r}")
@@ -132,6 +138,12 @@ class MAML(Method):
         self.labels = LabelHead(spec, scale=float(max(spec.input_shape[1:])) if pixels else 1.0)
         self.net = Regressor(spec.input_shape[0], self.labels.out_dim, h["feature_dim"], h["hidden"],
                              h["width"], h["pool"]).to(self.device)
+        # Channels-last convolutions are 2-4x faster on a CPU (oneDNN's native layout), but they round
+        # differently from the NCHW ones of the published fp32 records, and with per-task weights
+        # under vmap (adapt=all) they are 3x slower: so bf16 with adapt=head only (benchmarks/PERF.md).
+        self.memory_format = (torch.channels_last if precision == "bf16" and h["adapt"] == "head"
+                              else torch.contiguous_format)
+        self.net.encoder.to(memory_format=self.memory_format)
         # MR: the encoder's weights become a Gaussian posterior (its rho are the std parameters)
         self.mr = GaussianWeights(self.net.encoder).to(self.device) if h["mr_beta"] > 0 else None
         self.opt = torch.optim.Adam([*self.net.parameters(), *self.rho.parameters()], lr=h["lr"])
@@ -157,13 +169,18 @@ class MAML(Method):
                sample: bool) -> tuple[Forward, Params, torch.Tensor, torch.Tensor]:
         """(forward, the parameters the inner loop adapts, context inputs, target inputs)."""
         if self.hparams["adapt"] == "all":
+            bf16 = self.precision == "bf16"
+
             def forward(p: Params, x: torch.Tensor) -> torch.Tensor:
+                if bf16:  # autocast does not reach a convolution with per-task (vmapped) weights
+                    p, x = {k: v.bfloat16() for k, v in p.items()}, x.bfloat16()
                 return functional_call(self.net, p, (x,))
 
             return forward, dict(self.net.named_parameters()), context_x, target_x
         # head only: encode every image of the batch once, with one posterior sample under MR
         b, k = context_x.shape[:2]
-        images = torch.cat([context_x.flatten(0, 1), target_x.flatten(0, 1)])
+        images = torch.cat([context_x.flatten(0, 1), target_x.flatten(0, 1)]).contiguous(
+            memory_format=self.memory_format)
         features = functional_call(self.net.encoder, self._encoder_params(sample), (images,))
 
         def forward_head(p: Params, f: torch.Tensor) -> torch.Tensor:
@@ -175,9 +192,10 @@ class MAML(Method):
     def meta_loss(self, batch: Batch, sample: bool = True) -> tuple[torch.Tensor, torch.Tensor]:
         """(mean target loss over tasks, KL term) of a batch; differentiable in the meta-parameters."""
         h = self.hparams
-        forward, params, cx, tx = self._setup(batch.context_x, batch.target_x, sample)
-        losses = task_losses(forward, params, cx, batch.context_y, tx, batch.target_y, self.labels.loss,
-                             h["inner_steps"], h["inner_lr"], h["first_order"], self.vectorize)
+        with self.autocast():  # inner loop included; the losses run in float32 (baselines.api.float32)
+            forward, params, cx, tx = self._setup(batch.context_x, batch.target_x, sample)
+            losses = task_losses(forward, params, cx, batch.context_y, tx, batch.target_y, self.labels.loss,
+                                 h["inner_steps"], h["inner_lr"], h["first_order"], self.vectorize)
         return losses.mean(), self.kl()
 
     # -- the protocol --------------------------------------------------------------------------------
@@ -200,7 +218,8 @@ class MAML(Method):
         h = self.hparams
         steps = (h["inner_steps"] if h["eval_inner_steps"] is None else h["eval_inner_steps"]) \
             if steps is None else steps
-        with torch.enable_grad():  # the runner predicts under no_grad; the inner loop needs gradients
+        # the runner predicts under no_grad; the inner loop needs gradients
+        with torch.enable_grad(), self.autocast():
             forward, params, cx, tx = self._setup(batch.context_x, batch.target_x, sample=False)
             params = {k: p.detach() for k, p in params.items()}
             cx, tx, cy = cx.detach(), tx.detach(), batch.context_y
@@ -209,7 +228,7 @@ class MAML(Method):
                 adapted = adapt(forward, params, cx, cy, self.labels.loss, steps, h["inner_lr"], True)
                 return forward(adapted, tx)
 
-            return [vmap(one)(cx[:, :k], cy[:, :k], tx).detach() for k in sizes]
+            return [to_float32(vmap(one)(cx[:, :k], cy[:, :k], tx).detach()) for k in sizes]
 
     def adapted_outputs(self, batch: Batch, steps: int | None = None) -> torch.Tensor:
         """Raw (B, T, out) target outputs after adapting to each context (no outer graph)."""

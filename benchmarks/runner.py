@@ -28,6 +28,7 @@ from typing import Any
 
 import torch
 
+from baselines import hyperparameters
 from baselines.api import Method
 from benchmarks import environment
 from benchmarks.labels import run_label
@@ -235,6 +236,10 @@ def prepare(cfg: RunConfig, resume: bool = False) -> Prepared:
     precision = environment.resolve_precision(cfg.precision, device)
     cfg = dataclasses.replace(cfg, precision=precision)
     hparams = {**entry.defaults.get(cfg.dataset, {}), **cfg.hparams, **plan.hparams}
+    try:  # every value typed and in range before anything is made (`baselines.hyperparameters`)
+        hyperparameters.check(cfg.method, method_class.defaults, method_class.rules, hparams)
+    except ValueError as exc:
+        raise UsageError(f"{cfg.method}: {exc}") from exc
     every_hparam = _plain({**method_class.defaults, **hparams})
     prepared = Prepared(bench, entry, method_class, task_class, plan, steps, eval_every, threads, eval_bench,
                         device, precision, hparams, every_hparam)

@@ -57,8 +57,9 @@ def sample_at_pixels(fmap: torch.Tensor, pixels: torch.Tensor, height: int, widt
     Bilinear in the map's own coordinates, pixel centres aligned (align_corners=False), so a map at
     any fraction of the image resolution is read at the right place.
     """
-    u = (pixels % width).to(fmap.dtype)
-    v = torch.div(pixels, width, rounding_mode="floor").to(fmap.dtype)
+    dtype = torch.promote_types(fmap.dtype, torch.float32)  # a bfloat16 map still reads at exact pixels
+    u = (pixels % width).to(dtype)
+    v = torch.div(pixels, width, rounding_mode="floor").to(dtype)
     grid = torch.stack([(u + 0.5) / width * 2 - 1, (v + 0.5) / height * 2 - 1], -1)  # (N, M, 2)
     out = F.grid_sample(fmap, grid[:, None], mode="bilinear", padding_mode="border", align_corners=False)
     return out[:, :, 0].transpose(1, 2)

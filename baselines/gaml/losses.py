@@ -12,13 +12,17 @@ from __future__ import annotations
 import torch
 import torch.nn.functional as F
 
+from baselines.api import float32
 
+
+@float32
 def focal_loss(logits: torch.Tensor, seg: torch.Tensor, gamma: float = 2.0) -> torch.Tensor:
     """Binary focal loss (Lin et al., 2017), -(1 - p_t)^gamma log p_t, mean over all entries."""
     log_p = F.logsigmoid(torch.where(seg > 0.5, logits, -logits))  # log p_t
     return (-((1 - log_p.exp()) ** gamma) * log_p).mean()
 
 
+@float32
 def offset_errors(pred: torch.Tensor, true: torch.Tensor) -> torch.Tensor:
     """L1 error (R,) of each row's offsets (R, 9, 3): sum over xyz, mean over the keypoints."""
     return (pred - true).abs().sum(-1).mean(-1)
@@ -31,6 +35,7 @@ def per_image_mean(values: torch.Tensor, image: torch.Tensor, images: int) -> to
     return total / count
 
 
+@float32
 def offset_l1(pred: torch.Tensor, true: torch.Tensor, image: torch.Tensor, images: int) -> torch.Tensor:
     """Mean per-image L1 offset loss of rows (R, 9, 3) that lie on the object, row i in image[i] < images."""
     means = per_image_mean(offset_errors(pred, true), image, images)

@@ -46,9 +46,9 @@ class ContextEncoder(nn.Module):
         # off the object: one label, (0, 0, 0, 0), whose projection is 0
         r_off = self.rest(x[~on].relu_())  # (R_off, H)
         # r >= 0, so 0 is the identity of max (and the latent of a task with no points of a kind)
-        z_on = features.new_zeros(b, KEYPOINTS, self.dim).scatter_reduce(
+        z_on = r_on.new_zeros(b, KEYPOINTS, self.dim).scatter_reduce(
             0, task[on].view(-1, 1, 1).expand_as(r_on), r_on, "amax")
-        z_off = features.new_zeros(b, self.dim).scatter_reduce(
+        z_off = r_off.new_zeros(b, self.dim).scatter_reduce(
             0, task[~on].view(-1, 1).expand_as(r_off), r_off, "amax")
         return torch.maximum(z_on, z_off[:, None])
 

@@ -31,11 +31,12 @@ from typing import Any, ClassVar
 
 import torch
 
-from baselines.api import KEYPOINTS, Method, PoseBatch, TaskSpec
+from baselines.api import KEYPOINTS, Method, PoseBatch, TaskSpec, to_float32
 from baselines.gaml.losses import focal_loss, offset_errors, offset_l1, per_image_mean
 from baselines.gaml.network import DECODERS, PoseNetwork
 from baselines.gaml.pose import pose_from_offsets
 from baselines.gaml.voting import KERNELS
+from baselines.hyperparameters import AT_LEAST_ONE, NON_NEGATIVE, POSITIVE, Rule
 
 COMMON: dict[str, Any] = {
     "hidden": 128,  # width of the encoder and decoder FC layers (Table 4.7)
@@ -57,12 +58,20 @@ COMMON: dict[str, Any] = {
 class KeypointPoseMethod(Method):
     """Training and prediction shared by GAML and FFB6DLite; subclasses say whether context is used."""
 
+    rules: ClassVar[dict[str, Rule]] = {
+        "decoder": Rule(choices=DECODERS), "neighbours": AT_LEAST_ONE, "hidden": AT_LEAST_ONE,
+        "feature_dim": AT_LEAST_ONE, "width": AT_LEAST_ONE, "point_width": AT_LEAST_ONE,
+        "length_scale": POSITIVE, "lr": POSITIVE, "seg_weight": NON_NEGATIVE, "kp_weight": NON_NEGATIVE,
+        "focal_gamma": NON_NEGATIVE, "kp_points": NON_NEGATIVE, "vote_points": NON_NEGATIVE,
+        "vote_kernel": Rule(choices=KERNELS), "vote_bandwidth": POSITIVE,
+    }
+
     contextual: ClassVar[bool]
 
     def __init__(self, spec: TaskSpec | None = None, hparams: dict[str, Any] | None = None, seed: int = 0,
-                 device: str = "cpu") -> None:
+                 device: str = "cpu", precision: str = "fp32") -> None:
         spec = spec or TaskSpec((3, 0, 0), 12)
-        super().__init__(spec, hparams, seed, device)
+        super().__init__(spec, hparams, seed, device, precision)
         hp = self.hparams
         decoder = hp["decoder"] if self.contextual else None
         if self.contextual and decoder not in DECODERS:
@@ -105,13 +114,14 @@ class KeypointPoseMethod(Method):
         batch = batch.to(self.device)
         hp = self.hparams
         self.net.train()
-        features, z_kp, seg, offsets = self._training_set(batch)
-        seg_loss = focal_loss(self.net.segment(features, z_kp), seg, hp["focal_gamma"])
-        on = self._offset_points(seg > 0.5)
-        b, n = seg.shape[:2]
-        image = torch.arange(b * n, device=seg.device).view(b, n, 1).expand(seg.shape)[on]
-        pred = self.net.offsets(features, on, z_kp, batch.keypoints)
-        kp_loss = offset_l1(pred, offsets[on], image, b * n)
+        with self.autocast():  # the losses run in float32 (baselines.api.float32)
+            features, z_kp, seg, offsets = self._training_set(batch)
+            seg_loss = focal_loss(self.net.segment(features, z_kp), seg, hp["focal_gamma"])
+            on = self._offset_points(seg > 0.5)
+            b, n = seg.shape[:2]
+            image = torch.arange(b * n, device=seg.device).view(b, n, 1).expand(seg.shape)[on]
+            pred = self.net.offsets(features, on, z_kp, batch.keypoints)
+            kp_loss = offset_l1(pred, offsets[on], image, b * n)
         loss = hp["seg_weight"] * seg_loss + hp["kp_weight"] * kp_loss
         self.opt.zero_grad(set_to_none=True)
         loss.backward()
@@ -144,8 +154,10 @@ class KeypointPoseMethod(Method):
         and voting."""
         batch = batch.to(self.device)
         self.net.eval()
-        features, z_kp = self._prediction_set(batch)
-        prob = torch.sigmoid(self.net.segment(features, z_kp))  # (B, T, M)
+        with self.autocast():
+            features, z_kp = self._prediction_set(batch)
+            logits = self.net.segment(features, z_kp)
+        prob = torch.sigmoid(to_float32(logits))  # (B, T, M)
         selected = prob > 0.5
         nothing = ~selected.any(-1, keepdim=True)  # fall back to every point, weighted by prob
         weights = torch.where(nothing, prob, selected.to(prob.dtype))
@@ -155,8 +167,9 @@ class KeypointPoseMethod(Method):
         run = weights > 0  # the voting points
         on = batch.target_seg > 0.5  # the object's true points, for the offset error
         needed = run | on  # one decoder pass for both: a point's offsets do not depend on the others
-        offsets = features.new_zeros(*prob.shape, KEYPOINTS, 3)
-        offsets[needed] = self.net.offsets(features, needed, z_kp, batch.keypoints)
+        offsets = prob.new_zeros(*prob.shape, KEYPOINTS, 3)
+        with self.autocast():
+            offsets[needed] = to_float32(self.net.offsets(features, needed, z_kp, batch.keypoints))
         keypoints = batch.keypoints[:, None].expand(*prob.shape[:2], KEYPOINTS, 3)
         poses = pose_from_offsets(batch.target_points, offsets * run[..., None, None], weights, keypoints,
                                   self.hparams["vote_bandwidth"], self.hparams["vote_kernel"])

@@ -6,6 +6,7 @@ from __future__ import annotations
 
 import torch
 
+from baselines.api import float32
 from baselines.gaml.rigid import rigid_fit
 from baselines.gaml.voting import mean_shift
 
@@ -30,6 +31,7 @@ def pack_pose(rotation: torch.Tensor, translation: torch.Tensor) -> torch.Tensor
     return torch.cat([rotation.flatten(-2), translation], -1)
 
 
+@float32
 def pose_from_offsets(points: torch.Tensor, offsets: torch.Tensor, weights: torch.Tensor,
                       keypoints: torch.Tensor, bandwidth: float = 0.1, kernel: str = "gaussian"
                       ) -> torch.Tensor:

@@ -13,12 +13,15 @@ import torch
 import torch.nn.functional as F
 
 from baselines.api import Batch, Method, TaskSpec
+from baselines.hyperparameters import AT_LEAST_ONE, POSITIVE, Rule
 
 
 class KernelRegression(Method):
     name = "kernel-regression"
     version = "0.1.0"
     defaults: dict[str, Any] = {"dim": 32, "pool": 4, "temperature": 0.1, "lr": 1e-3}
+    rules: dict[str, Rule] = {"dim": AT_LEAST_ONE, "pool": AT_LEAST_ONE, "temperature": POSITIVE,
+                              "lr": POSITIVE}
 
     def __init__(self, spec: TaskSpec, hparams: dict[str, Any] | None = None, seed: int = 0,
                  device: str = "cpu", precision: str = "fp32") -> None:
@@ -37,9 +40,10 @@ class KernelRegression(Method):
         return F.normalize(self.embed(images.flatten(0, 1)), dim=-1).unflatten(0, images.shape[:2])
 
     def _forward(self, batch: Batch) -> torch.Tensor:
-        similarity = self._embed(batch.target_x) @ self._embed(batch.context_x).transpose(1, 2)
-        weights = torch.softmax(similarity / self.hparams["temperature"], dim=-1)  # (B, T, K)
-        return weights @ batch.context_y  # (B, T, D)
+        with self.autocast():  # bfloat16 under --precision bf16, nothing under fp32
+            similarity = self._embed(batch.target_x) @ self._embed(batch.context_x).transpose(1, 2)
+        weights = torch.softmax(similarity.float() / self.hparams["temperature"], dim=-1)  # (B, T, K)
+        return weights @ batch.context_y  # (B, T, D), float32
 
     def train_step(self, batch: Batch) -> dict[str, float]:
         loss = F.mse_loss(self._forward(batch), batch.target_y)

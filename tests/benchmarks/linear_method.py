@@ -35,7 +35,9 @@ class LinearMethod(Method):
         if not context.shape[1]:  # no context set (a supervised kind): no prior
             context = context.new_zeros(b, 1, self.spec.label_dim)
         prior = context.mean(1, keepdim=True).expand(b, t, -1).flatten(0, 1)
-        return self.net(torch.cat([pooled, prior], 1)).view(b, t, -1) + prior.view(b, t, -1)
+        with self.autocast():
+            out = self.net(torch.cat([pooled, prior], 1))
+        return out.float().view(b, t, -1) + prior.view(b, t, -1)
 
     def train_step(self, batch: Batch) -> dict[str, float]:
         self.net.train()
