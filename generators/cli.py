@@ -43,7 +43,8 @@ def cmd_make(args: argparse.Namespace) -> int:
     from generators.framework import prepare_make
     from generators.progress import ShardProgress
 
-    recipe = args.recipe_cls()
+    # a name argparse took for the recipe but the flag pass did not resolve ("-"): resolved here
+    recipe = (args.recipe_cls or recipe_class(args.recipe))()
     config = recipe.Config.preset(args.preset, **overrides_from_args(args, recipe.Config))
     out = args.out if args.out is not None else default_dataset_dir(recipe.dirname(config, args.preset))
     make = prepare_make(recipe, config, out, seed=args.seed, preset=args.preset, executor=args.executor,
@@ -206,7 +207,7 @@ def build_parser(argv: list[str]) -> argparse.ArgumentParser:
     p.add_argument("--address", help="Ray cluster address (with --executor ray)")
     p.add_argument("--overwrite", action="store_true", help="replace a dataset made with another config")
     p.add_argument("--quiet", action="store_true", help="no progress bar and no summary")
-    p.set_defaults(func=cmd_make)
+    p.set_defaults(func=cmd_make, recipe_cls=None)
     # The recipe's config fields become flags of `make`, so `mvgen make RECIPE --help` lists them.
     if len(argv) >= 2 and argv[0] == "make" and not argv[1].startswith("-"):
         from generators.config_flags import add_config_arguments

@@ -11,6 +11,14 @@ import pytest
 import generators  # noqa: F401  (before anything loads NumPy: it sets NumPy's CPU settings)
 
 ROOT = Path(__file__).resolve().parents[1]
+
+# Property-based tests draw the same examples on every run (a CI gate must not flake on an example
+# no one saw); `pytest --hypothesis-profile=explore` draws new ones.
+from hypothesis import settings as _hypothesis  # noqa: E402
+
+_hypothesis.register_profile("ci", derandomize=True, database=None)
+_hypothesis.register_profile("explore", derandomize=False, max_examples=200)
+_hypothesis.load_profile(os.environ.get("HYPOTHESIS_PROFILE", "ci"))
 TOY_REF = "tests.generators.toy_recipe:Toy"
 
 
