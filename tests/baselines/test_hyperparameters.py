@@ -5,8 +5,8 @@ import math
 import pytest
 
 from baselines.cnp import CNP
-from baselines.hyperparameters import AT_LEAST_ONE, POSITIVE, Rule, check, check_value
 from baselines.gaml.method import GAML
+from baselines.hyperparameters import AT_LEAST_ONE, POSITIVE, Rule, check, check_value
 from baselines.maml import MAML
 
 

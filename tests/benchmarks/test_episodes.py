@@ -7,6 +7,7 @@ from benchmarks.regression.hooks import TaskAugmentation
 from benchmarks.sampling import train_loader
 from benchmarks.task_index import TaskIndex
 from generators.dataset import open_dataset
+from generators.errors import UsageError
 
 
 @pytest.fixture(scope="module")
@@ -123,3 +124,18 @@ def test_domain_randomisation_changes_a_rows_background_only_at_period_boundarie
     with pytest.raises(ValueError, match="row numbers"):
         dr(Episode(layer.copy(), np.zeros((1, 2, 1)), layer.copy(), np.zeros((1, 2, 1))),
            np.random.default_rng(0), 0)
+
+
+def test_float_map_columns_load_as_stored_metres_beside_images(toy_dataset):
+    ds = open_dataset(toy_dataset)
+    both = TaskIndex(ds, "train", ["image", "depth"], "centre")
+    depth_only = TaskIndex(ds, "train", ["depth"], "centre", cache_bytes=0)
+    rows = np.array([[0, 4], [7, 2]])
+    x, d = both.inputs_of(rows), depth_only.inputs_of(rows)
+    assert x.shape == (2, 2, 4, 32, 32) and d.shape == (2, 2, 1, 32, 32) and d.dtype == np.float32
+    direct = ds.get("train", 7, ["depth"])["depth"]  # EXR, metres, not scaled to [0, 1]
+    assert direct.max() > 0 and len(np.unique(direct)) > 1
+    assert np.array_equal(d[1, 0, 0], direct) and np.array_equal(x[1, 0, 3], direct)
+    assert np.array_equal(x[..., :3, :, :], both.inputs_of(rows)[..., :3, :, :])
+    with pytest.raises(UsageError, match="not an image or float-map column"):
+        TaskIndex(ds, "train", ["centre"], "centre")
