@@ -39,13 +39,7 @@ POSE_METHODS = {
 METHODS = {**IMAGE_METHODS, **POSE_METHODS, "context-mean": (ContextMean, {})}
 
 
-@pytest.fixture(autouse=True)
-def _one_thread():
-    """Tiny tensors: a second thread only adds contention on a shared machine."""
-    threads = torch.get_num_threads()
-    torch.set_num_threads(1)
-    yield
-    torch.set_num_threads(threads)
+pytestmark = pytest.mark.usefixtures("one_thread")  # tiny tensors: a second thread only adds contention
 
 
 def _image_batch(seed: int) -> Batch:

@@ -1,13 +1,8 @@
-"""The GAML tests run on one intra-op thread: their tensors are tiny, and on a shared 2-core machine
-a second OpenMP thread made them 10x slower (110 s against 9 s), not faster."""
+"""The GAML tests run on one intra-op thread (`tests/baselines/conftest.py::one_thread`)."""
 
 import pytest
-import torch
 
 
 @pytest.fixture(autouse=True)
-def _one_thread():
-    threads = torch.get_num_threads()
-    torch.set_num_threads(1)
+def _one_thread(one_thread):
     yield
-    torch.set_num_threads(threads)
