@@ -148,17 +148,8 @@ class CNP(Method):
     def __init__(self, spec: TaskSpec, hparams: dict[str, Any] | None = None, seed: int = 0,
                  device: str = "cpu", precision: str = "fp32") -> None:
         super().__init__(spec, hparams, seed, device, precision)
-        hp = self.hparams
-        if hp["aggregator"] not in AGGREGATORS:
-            choices = ", ".join(AGGREGATORS)
-            raise ValueError(f"unknown aggregator {hp['aggregator']!r} (choose from: {choices})")
-        if hp["fcl_weight"] < 0 or hp["temperature"] <= 0 or hp["mr_beta"] < 0:
-            raise ValueError("fcl_weight and mr_beta must be >= 0 and temperature > 0")
-        scale = hp["label_scale"]
-        if isinstance(scale, str):
-            if scale != "image":
-                raise ValueError(f"label_scale must be a number or 'image', got {scale!r}")
-            scale = spec.input_shape[-1]
+        hp = self.hparams  # checked against `rules` by Method
+        scale = spec.input_shape[-1] if hp["label_scale"] == "image" else hp["label_scale"]
         self.head = LabelHead(spec, float(scale))
         # The initial weights are a function of the seed alone; the global RNG is left as found.
         with torch.random.fork_rng(devices=[]):

@@ -5,6 +5,8 @@ from __future__ import annotations
 import os
 import platform
 import subprocess
+from collections.abc import Iterator
+from contextlib import contextmanager
 from pathlib import Path
 
 from generators.card import software_versions
@@ -59,21 +61,41 @@ def native_bf16(device: str) -> bool:
     return bool({"avx512_bf16", "amx_bf16"} & cpu_flags())
 
 
+def runs_bf16(device: str) -> bool:
+    """Whether torch has bfloat16 kernels for ``device`` at all (native or emulated)."""
+    import torch
+
+    if device.startswith("cuda"):
+        return torch.cuda.is_bf16_supported()
+    return torch.ops.mkldnn._is_mkldnn_bf16_supported()
+
+
+@contextmanager
+def torch_threads(threads: int | None) -> Iterator[int]:
+    """torch's CPU threads set to ``threads`` (None: left as they are) inside, restored after;
+    yields the number in effect."""
+    import torch
+
+    previous = torch.get_num_threads()
+    if threads is not None:
+        torch.set_num_threads(threads)
+    try:
+        yield torch.get_num_threads()
+    finally:
+        torch.set_num_threads(previous)
+
+
 def resolve_precision(requested: str, device: str) -> str:
     """``fp32`` or ``bf16`` for ``--precision`` (``auto``: bf16 only where it is native); a precision
     the device cannot run at all is a usage error."""
-    import torch
-
     from generators.errors import UsageError
 
     if requested == "auto":
         return "bf16" if native_bf16(device) else "fp32"
     if requested not in ("fp32", "bf16"):
         raise UsageError(f"--precision must be fp32, bf16 or auto, got {requested!r}")
-    if requested == "bf16":
-        cuda = device.startswith("cuda")
-        if not (torch.cuda.is_bf16_supported() if cuda else torch.ops.mkldnn._is_mkldnn_bf16_supported()):
-            raise UsageError(f"--precision bf16: {device} has no bfloat16 support in torch; use fp32")
+    if requested == "bf16" and not runs_bf16(device):
+        raise UsageError(f"--precision bf16: {device} has no bfloat16 support in torch; use fp32")
     return requested
 
 

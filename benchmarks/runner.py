@@ -101,19 +101,15 @@ _VERIFIED: set[tuple[str, str]] = set()  # (folder, fingerprint) checked against
 
 
 def check_checksums(dataset: Dataset, location: str) -> None:
-    """Refuse data that does not match its card: every shard and card-listed file is hashed once
-    per dataset and process (about 1 s per GB) before anything reads a row of it."""
-    from generators.verify import checksum_problems
+    """Refuse data that does not match its card (`generators.verify.require_intact`): every shard
+    and card-listed file is hashed once per dataset and process (about 1 s per GB) before anything
+    reads a row of it."""
+    from generators.verify import require_intact
 
     key = (location, dataset.card.fingerprint)
-    if key in _VERIFIED:
-        return
-    problems = checksum_problems(dataset)
-    if problems:
-        more = f" (and {len(problems) - 1} more)" if len(problems) > 1 else ""
-        raise UsageError(f"{location}: {problems[0]}{more}: the data is corrupt or changed; "
-                         f"`mvgen verify {location}` lists every problem")
-    _VERIFIED.add(key)
+    if key not in _VERIFIED:
+        require_intact(dataset)
+        _VERIFIED.add(key)
 
 
 def ensure_dataset(bench: BenchmarkDataset, preset: str, log=print) -> Dataset:
@@ -183,6 +179,7 @@ def _save(path: Path, obj: dict[str, Any]) -> None:
 class Prepared:
     """A run's configuration resolved and checked, before any data is read."""
 
+    cfg: RunConfig  # with its precision resolved ("auto" -> what runs), so its folder names what ran
     bench: BenchmarkDataset
     entry: MethodEntry
     method_class: type[Method]
@@ -241,8 +238,8 @@ def prepare(cfg: RunConfig, resume: bool = False) -> Prepared:
     except ValueError as exc:
         raise UsageError(f"{cfg.method}: {exc}") from exc
     every_hparam = _plain({**method_class.defaults, **hparams})
-    prepared = Prepared(bench, entry, method_class, task_class, plan, steps, eval_every, threads, eval_bench,
-                        device, precision, hparams, every_hparam)
+    prepared = Prepared(cfg, bench, entry, method_class, task_class, plan, steps, eval_every, threads,
+                        eval_bench, device, precision, hparams, every_hparam)
     record = cfg.record_path()
     if record.exists():
         if not resume:
@@ -282,12 +279,11 @@ def _check_checkpoint(last: Path, prepared: Prepared) -> None:
 def run(cfg: RunConfig, resume: bool = False, log=print, progress=None) -> Path:
     """Train, select, evaluate and write the result record; returns the record's path."""
     prepared = prepare(cfg, resume)
-    cfg = dataclasses.replace(cfg, precision=prepared.precision)  # its folder names what ran
     if prepared.done:
-        log(f"{cfg.record_path()} exists; nothing to resume")
-        return cfg.record_path()
-    with _torch_threads(prepared.threads):
-        return _run(cfg, prepared, prepared.device, resume, log, progress)
+        log(f"{prepared.cfg.record_path()} exists; nothing to resume")
+        return prepared.cfg.record_path()
+    with environment.torch_threads(prepared.threads):
+        return _run(prepared, resume, log, progress)
 
 
 def _plain(value: Any) -> Any:
@@ -307,18 +303,8 @@ def _check_hparams(path: Path, recorded: dict[str, Any], expected: dict[str, Any
                          "delete it to run again")
 
 
-@contextmanager
-def _torch_threads(threads: int | None) -> Iterator[None]:
-    previous = torch.get_num_threads()
-    if threads is not None:
-        torch.set_num_threads(threads)
-    try:
-        yield
-    finally:
-        torch.set_num_threads(previous)
-
-
-def _run(cfg: RunConfig, prepared: Prepared, device: str, resume: bool, log, progress) -> Path:
+def _run(prepared: Prepared, resume: bool, log, progress) -> Path:
+    cfg, device = prepared.cfg, prepared.device
     bench, entry, method_class, plan = prepared.bench, prepared.entry, prepared.method_class, prepared.plan
     steps, eval_every, eval_bench = prepared.steps, prepared.eval_every, prepared.eval_bench
     ckpt_dir = cfg.checkpoint_dir()

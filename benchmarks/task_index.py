@@ -16,7 +16,6 @@ import cv2
 import numpy as np
 
 from benchmarks.sampling import pick_rows
-from generators import media
 from generators.dataset import Dataset
 from generators.errors import UsageError
 from generators.features import FloatMap, Image
@@ -43,9 +42,11 @@ def _imdecode(data: bytes) -> np.ndarray:
     return np.ascontiguousarray(pixels[..., order].transpose(2, 0, 1))
 
 
-def _exr_decoder(channels: tuple[str, ...]):
+def _exr_decoder(feature: FloatMap):
+    """EXR bytes -> (C, H, W) float32, through the feature's own decoder."""
+
     def decode(data: bytes) -> np.ndarray:
-        values = media.decode_exr(data, channels)
+        values = feature.decode(data)
         return np.ascontiguousarray(values[None] if values.ndim == 2 else values.transpose(2, 0, 1))
 
     return decode
@@ -69,7 +70,7 @@ class TaskIndex:
             if isinstance(feature, Image):
                 self._decoders[name] = _imdecode
             elif isinstance(feature, FloatMap):
-                self._decoders[name] = _exr_decoder(tuple(feature.channels))
+                self._decoders[name] = _exr_decoder(feature)
             else:
                 raise UsageError(f"{name!r} is not an image or float-map column of {dataset.card.name}")
         table = dataset.read_table(split, [*inputs, label, *task_key])

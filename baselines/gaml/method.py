@@ -72,20 +72,10 @@ class KeypointPoseMethod(Method):
                  device: str = "cpu", precision: str = "fp32") -> None:
         spec = spec or TaskSpec((3, 0, 0), 12)
         super().__init__(spec, hparams, seed, device, precision)
-        hp = self.hparams
+        hp = self.hparams  # checked against `rules` by Method
         decoder = hp["decoder"] if self.contextual else None
-        if self.contextual and decoder not in DECODERS:
-            raise ValueError(f"unknown decoder {decoder!r} (choose from: {', '.join(DECODERS)})")
         if spec.input_shape[0] != 3:
             raise ValueError(f"{self.name} takes RGB images (3 channels), got {spec.input_shape[0]}")
-        if hp["vote_kernel"] not in KERNELS:
-            raise ValueError(f"unknown vote_kernel {hp['vote_kernel']!r} (choose from: {', '.join(KERNELS)})")
-        for key in ("length_scale", "lr", "vote_bandwidth"):
-            if hp[key] <= 0:
-                raise ValueError(f"{key} must be positive, got {hp[key]}")
-        for key in ("kp_points", "vote_points"):
-            if hp[key] < 0:
-                raise ValueError(f"{key} must be >= 0 (0: all), got {hp[key]}")
         # The initial weights are a function of the seed alone; the global RNG is left as found.
         with torch.random.fork_rng(devices=[]):
             torch.manual_seed(seed)

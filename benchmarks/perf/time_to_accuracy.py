@@ -31,8 +31,9 @@ from typing import Any
 
 import torch
 
+from benchmarks.environment import torch_threads
 from benchmarks.perf import Figure
-from benchmarks.perf.training import precisions, threads
+from benchmarks.perf.training import precisions
 
 
 @dataclass(frozen=True)
@@ -89,7 +90,7 @@ def measure(config: Config, preset: str, steps: int, eval_every: int, seed: int 
     data = ensure_dataset(bench, preset, log=log)
     task = first.task_class(bench, data, first.plan)
     curves = {p: Curve() for p in prepared}
-    with threads(first.threads):
+    with torch_threads(first.threads):
         methods, rng = {}, {}
         for p, prep in prepared.items():
             torch.manual_seed(seed)  # as the runner does before building the method

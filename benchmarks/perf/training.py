@@ -23,12 +23,11 @@ from __future__ import annotations
 
 import math
 import time
-from collections.abc import Iterator
-from contextlib import contextmanager
 from typing import Any
 
 import torch
 
+from benchmarks.environment import runs_bf16, torch_threads
 from benchmarks.perf import Figure
 
 TASKS, CONTEXT, TARGETS, IMAGE = 10, 15, 15, (1, 128, 128)
@@ -112,18 +111,7 @@ def matmul_peak(dtype: torch.dtype, repeats: int = 5) -> float:
 
 def precisions() -> list[str]:
     """fp32, and bf16 where torch has bfloat16 kernels on this CPU (native or emulated)."""
-    return ["fp32", "bf16"] if torch.ops.mkldnn._is_mkldnn_bf16_supported() else ["fp32"]
-
-
-@contextmanager
-def threads(n: int | None) -> Iterator[int]:
-    previous = torch.get_num_threads()
-    if n is not None:
-        torch.set_num_threads(n)
-    try:
-        yield torch.get_num_threads()
-    finally:
-        torch.set_num_threads(previous)
+    return ["fp32", "bf16"] if runs_bf16("cpu") else ["fp32"]
 
 
 def families(quick: bool) -> dict[str, list[tuple[str, str, dict[str, Any]]]]:
@@ -165,7 +153,7 @@ def run(quick: bool = False) -> list[Figure]:
     figures = []
     for kind, entries in families(quick).items():
         kind_threads, batch, images, shape = kinds[kind]
-        with threads(kind_threads) as n:
+        with torch_threads(kind_threads) as n:
             case = f"training, {kind} ({shape}; CPU, {n} thread{'s' * (n > 1)}, best of {steps} steps)"
             peak = {p: matmul_peak(torch.float32 if p == "fp32" else torch.bfloat16) for p in precisions()}
             for p, value in peak.items():
