@@ -9,7 +9,9 @@ name as the dataset name:
   ``models/objects.json``: obj_id -> category, instance, mesh (the dataset's mesh file the model is
   converted from, `Dataset.mesh`), scale and symmetry. Object ids number every object of the whole
   dataset, sorted by (category, instance), from 1, so they do not depend on ``--split``.
-- ``camera.json``: the shared intrinsics and image size.
+- ``camera.json``: the shared intrinsics and image size. ``cam_K`` here and in ``scene_camera.json``
+  is the dataset's ``K`` with the principal point moved by +0.5 pixel (`bop_K`): the dataset puts
+  pixel i's centre at u = i (OpenCV), bop_toolkit's OpenGL renderers sample it at i + 0.5.
 - one folder per split, named as ours: ``train``, ``val_ic``, ``test_ic``, ``test_cc``; bop_toolkit
   reads them as (split, split_type) = (train, None), (val, ic), (test, ic), (test, cc). One BOP scene
   per queried object (its ``--images-per-object`` images, im_id 0, 1, ... in dataset order, from as
@@ -224,7 +226,7 @@ class _Writer:
             for k in range(int(row["num_objects"])):
                 self.poses.setdefault(split, []).append((row["R"][k], 1000.0 * row["t"][k]))
             if self.images == 0:
-                self.K, self.size = row["K"], (row["image"].shape[1], row["image"].shape[0])
+                self.K, self.size = bop_K(row["K"]), (row["image"].shape[1], row["image"].shape[0])
             self.images += 1
             if self.progress is not None:
                 self.progress(1)
@@ -264,7 +266,7 @@ class _Writer:
                 "px_count_visib": int(row["px_count_visib"][k]),
                 "visib_fract": float(row["visib_fract"][k]),
             })
-        scene.camera[im] = {"cam_K": _floats(row["K"]), "depth_scale": depth_scale,
+        scene.camera[im] = {"cam_K": _floats(bop_K(row["K"])), "depth_scale": depth_scale,
                             "cam_R_w2c": _floats(row["camera_R"]),
                             "cam_t_w2c": _floats(1000.0 * row["camera_t"])}
         scene.gt[im], scene.gt_info[im] = gt, info
@@ -295,6 +297,16 @@ class _Writer:
         if files:
             files["test_targets_bop19.json"] = [t for rows in files.values() for t in rows]
         return files
+
+
+def bop_K(K: np.ndarray) -> np.ndarray:
+    """Our ``K`` (pixel i's centre at u = i, OpenCV's convention) as bop_toolkit's renderers need it:
+    their OpenGL projection from ``cam_K`` samples pixel i at u = i + 0.5, so the principal point
+    moves by +0.5 and they render the stored masks again."""
+    out = np.array(K, dtype=np.float64, copy=True)
+    out[0, 2] += 0.5
+    out[1, 2] += 0.5
+    return out
 
 
 def _floats(values: np.ndarray) -> list[float]:
@@ -397,3 +409,21 @@ In `get_split_params` (ranges over this export's ground-truth poses, as
 
 Images: {writer.images}, scenes: {sum(len(s) for s in writer.scenes.values())}, objects: {len(obj_ids)}.
 """
+
+
+def bop_image_ids(dataset: Dataset) -> dict[tuple[str, int], tuple[int, int, int]]:
+    """(split, row) -> (scene_id, im_id, obj_id of the queried object) of every image, numbered as
+    `export_bop` numbers them, so that a BOP results CSV on the export names our rows
+    (`benchmarks.submission.pose`)."""
+    objects, scene_keys = _catalogue(dataset)
+    obj_ids = {key: i + 1 for i, key in enumerate(sorted(objects))}
+    ids: dict[tuple[str, int], tuple[int, int, int]] = {}
+    images: dict[int, int] = {}  # scene_id -> images so far
+    for split in dataset.splits:
+        table = dataset.read_table(split, ["category", "object"]).to_pydict()
+        for row, (category, obj) in enumerate(zip(table["category"], table["object"], strict=True)):
+            scene_id = scene_keys[(split, category, int(obj))]
+            im_id = images.get(scene_id, 0)
+            images[scene_id] = im_id + 1
+            ids[(split, row)] = (scene_id, im_id, obj_ids[(category, int(obj))])
+    return ids

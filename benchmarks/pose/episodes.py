@@ -75,6 +75,7 @@ class PoseIndex:
         split: str,
         points: int = 512,
         size: tuple[int, int] | None = None,
+        cache_bytes: int = 2 * 2**30,
     ) -> None:
         missing = [c for c in _COLUMNS if c not in dataset.features]
         if missing:
@@ -113,6 +114,8 @@ class PoseIndex:
         }
         self._models: dict[tuple, ModelInfo] = {}
         self._dataset = dataset
+        self.cache_bytes, self._cached_bytes = cache_bytes, 0
+        self._cache: dict[int, tuple[np.ndarray, np.ndarray, np.ndarray]] = {}
 
     def __len__(self) -> int:
         return len(self.tasks)
@@ -128,10 +131,28 @@ class PoseIndex:
             self._models[key] = ModelInfo(vertices, float(diameter), symmetry != "none")
         return self._models[key]
 
-    def sample(self, row: int, rng: np.random.Generator) -> ImageSample:
+    def decoded(self, row: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Row ``row``'s RGB (resized to ``size``, uint8), depth (metres) and label map, decoded once
+        and kept while the cache has room (``cache_bytes``): decoding was about 40% of a training
+        step (benchmarks/PERF.md), and a batch draws the same rows again and again."""
+        hit = self._cache.get(row)
+        if hit is not None:
+            return hit
         rgb = media.decode_png(self._image[row].as_py())
         depth = media.decode_exr(self._depth[row].as_py(), ("Y",))
         mask = media.decode_png(self._mask[row].as_py())
+        sw, sh = self.size
+        if (sw, sh) != (rgb.shape[1], rgb.shape[0]):
+            rgb = cv2.resize(rgb, (sw, sh), interpolation=cv2.INTER_AREA)
+        arrays = (rgb, depth, mask)
+        size = sum(a.nbytes for a in arrays)
+        if self._cached_bytes + size <= self.cache_bytes:
+            self._cache[row] = arrays
+            self._cached_bytes += size
+        return arrays
+
+    def sample(self, row: int, rng: np.random.Generator) -> ImageSample:
+        rgb, depth, mask = self.decoded(row)
         valid = np.flatnonzero(depth.reshape(-1) > 0)
         if len(valid) == 0:
             raise ValueError(f"{self.split} row {row} has no valid depth")
@@ -144,8 +165,6 @@ class PoseIndex:
         keypoints = self.kp[row] @ self.R[row].T + self.t[row]
         offsets = keypoints[None, :, :] - points[:, None, :]
         sw, sh = self.size
-        if (sw, sh) != (w, h):
-            rgb = cv2.resize(rgb, (sw, sh), interpolation=cv2.INTER_AREA)
         pixels = (np.minimum(v * sh // h, sh - 1) * sw + np.minimum(u * sw // w, sw - 1)).astype(np.int64)
         return ImageSample(
             np.ascontiguousarray(rgb.transpose(2, 0, 1), np.float32) / 255.0,

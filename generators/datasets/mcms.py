@@ -35,7 +35,8 @@ Columns (N = 5 objects; entries past ``num_objects`` padded with -1 / NaN / ""):
   the dataset, see below), ``scales`` (factor applied to the source's mesh), ``diameters``
   (metres), ``extents`` (bounding box, metres), ``symmetries``, ``R`` (N, 3, 3) and ``t`` (N, 3)
   object to camera, ``bbox_visib`` and ``bbox_obj`` (x, y, w, h of the modal mask and of the
-  amodal mask on the large canvas, pixels), ``px_count_visib`` / ``px_count_amodal`` /
+  amodal mask on the large canvas, pixels; bop_toolkit's conventions: w = x_max - x_min over pixel
+  indices, and -1s for both boxes of an object with no visible pixel), ``px_count_visib`` / ``px_count_amodal`` /
   ``px_count_all`` (modal, amodal inside the image, amodal on the canvas), ``occlusion``,
   ``truncation``, ``visib_fract`` (BOP's: modal / canvas), ``keypoints_3d`` (N, 9, 3, object
   frame) and ``keypoints_2d`` (N, 9, 2, pixels);
@@ -63,6 +64,11 @@ Choices of ours where the thesis is silent:
   degrees above the floor, vertical field of view 45 degrees, looking at the object's centre with
   a jitter of 10% of its diameter; the azimuth advances by 360 / views between the scene's images.
   The queried object shows at least 64 pixels.
+- Camera clearance: every vertex of every object of an image is at least 5 cm in front of the
+  camera (`CAMERA_CLEARANCE`), so no object crosses the camera plane or lies behind it.
+- Pixel coordinates (``K``, ``keypoints_2d``, the boxes): pixel (i, j)'s centre is at (i, j), as in
+  OpenCV; the card's ``labels`` say so, and ``mvgen export bop`` moves the principal point by +0.5
+  for bop_toolkit's renderers, which sample pixel i at i + 0.5.
 """
 
 from __future__ import annotations
@@ -137,6 +143,11 @@ PBR_TEST = ("birdhouse", "car", "laptop", "piano", "sofa")
 THESIS_OCCLUSION = (0.05, 0.20)
 FOV_Y_DEG = 45.0
 MIN_VISIBLE_PIXELS = 64  # the queried object must show at least this many pixels
+# Every vertex of every object of an image lies at least this far in front of the camera (metres,
+# along the optical axis), so no object crosses the camera plane or lies behind it, the camera is
+# at least this far outside each one, and no pixel of an object is nearer (bop_toolkit's renderers
+# clip at the near plane).
+CAMERA_CLEARANCE = 0.05
 MESH_BYTES = 64 * 1024  # about the size of an object's PLY (40-75 KB in the tiny and small presets)
 
 
@@ -295,7 +306,7 @@ def framing(config: MCMSConfig) -> Framing:
 
     return Framing(config.width, config.height, FOV_Y_DEG, tuple(config.camera_distance),
                    tuple(config.camera_elevation_deg), config.occlusion_bounds, config.max_truncation,
-                   MIN_VISIBLE_PIXELS, config.camera_retries, config.scene_retries)
+                   MIN_VISIBLE_PIXELS, config.camera_retries, config.scene_retries, CAMERA_CLEARANCE)
 
 
 def scene_asset(config: MCMSConfig, category: str, instance: int) -> Asset:
@@ -317,7 +328,7 @@ def _symmetry(asset: Asset) -> str:
 
 class MCMS(Recipe):
     name = "mcms"
-    version = "2.0.0"
+    version = "3.0.0"
     description = "Multi-category, multi-scene RGB-D 6D pose (toy | pbr | occlusion), five objects per image"
     Config = MCMSConfig
     totals = ("camera_retries", "scene_retries")
@@ -431,6 +442,17 @@ class MCMS(Recipe):
                     yield sample
                     made += 1
                 scene_index += 1
+
+    def label_conventions(self, config: MCMSConfig) -> dict[str, dict]:
+        """How to read ``K``, the boxes and the 2D keypoints: pixel (i, j)'s centre is at u = i,
+        v = j (OpenCV's convention); an OpenGL renderer that samples pixel i at i + 0.5, such as
+        bop_toolkit's with its projection from ``K``, needs the principal point moved by +0.5,
+        which ``mvgen export bop`` does."""
+        return {"K": {"pixel_centre": "integer", "opengl_principal_point_offset": 0.5},
+                "keypoints_2d": {"pixel_centre": "integer"},
+                "bbox_obj": {"format": "x, y, w, h", "width": "x_max - x_min", "invisible": [-1, -1, -1, -1]},
+                "bbox_visib": {"format": "x, y, w, h", "width": "x_max - x_min", "invisible": [-1, -1, -1, -1]},
+                "camera_clearance_m": {"value": CAMERA_CLEARANCE}}
 
     def caption(self, row: Sample) -> str:
         occ = row.get("occlusion")
@@ -575,7 +597,8 @@ def _sample(config: MCMSConfig, shot: Shot, frame, assets: list[Asset], view: in
         uv = cam_pts @ cam.K.T
         kp2[k] = uv[:, :2] / uv[:, 2:3]
         bbox_visib[k] = mask_box(vis.modal[k])
-        bbox_obj[k] = vis.canvas_boxes[k]
+        if vis.modal_pixels[k] > 0:  # bop_toolkit's calc_gt_info: -1s for an object with no visible pixel
+            bbox_obj[k] = vis.canvas_boxes[k]
 
     def pad(values, fill, dtype=None):
         out = np.full(n, fill, dtype=dtype or np.asarray(fill).dtype)

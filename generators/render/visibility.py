@@ -151,13 +151,15 @@ def visibility(scene: Scene, frame: Frame, indices: list[int]) -> Visibility:
 
 
 def mask_box(mask: np.ndarray, dx: int = 0, dy: int = 0) -> list[int]:
-    """x, y, w, h of a mask's pixels (BOP's box convention), shifted by (-dx, -dy); -1s if empty."""
+    """x, y, w, h of a mask's pixels, shifted by (-dx, -dy); -1s if empty. bop_toolkit's convention
+    (``misc.calc_2d_bbox``): w = x_max - x_min and h = y_max - y_min over the pixel indices, so a
+    one-pixel mask has w = h = 0."""
     ys, xs = np.nonzero(mask)
     if len(xs) == 0:
         return [-1, -1, -1, -1]
     return [
         int(xs.min()) - dx,
         int(ys.min()) - dy,
-        int(xs.max() - xs.min() + 1),
-        int(ys.max() - ys.min() + 1),
+        int(xs.max() - xs.min()),
+        int(ys.max() - ys.min()),
     ]

@@ -54,10 +54,17 @@ class Framing:
     min_visible_pixels: int = 64  # of the queried object
     camera_retries: int = 60  # camera draws per image before the scene is rebuilt
     scene_retries: int = 20  # scene rebuilds per image before giving up
+    clearance: float = 0.0  # every object's vertices at least this far in front of the camera (m)
 
     @property
     def K(self) -> np.ndarray:
         return intrinsics(self.width, self.height, np.radians(self.fov_y_deg))
+
+    def clear(self, cam, vertices: Sequence[np.ndarray]) -> bool:
+        """Every vertex of every object (world coordinates) at least ``clearance`` in front of the
+        camera: none crosses the camera plane or lies behind it, and the camera is outside all."""
+        rot, shift = cam.world_to_camera[2, :3], cam.world_to_camera[2, 3]
+        return all(float((v @ rot).min()) + shift >= self.clearance for v in vertices)
 
     @property
     def occluded(self) -> bool:
@@ -182,13 +189,14 @@ def _photograph(
     lo, hi = framing.occlusion
     shots = []
     for v in range(want):
-        search = CameraSearch(framing, rng, objects, radii, centre, v, sectors, azimuth0, K, 8.0 * half)
+        search = CameraSearch(framing, rng, objects, radii, centre, v, sectors, azimuth0, K, 8.0 * half, vertices)
         for tries in range(framing.camera_retries):
             cam = search.next()
             occ = None
             # Cheap tests first: projected vertices (truncation), then two segmentation passes
             # (occlusion); the full render and all masks only for a camera that passes them.
-            if framing.max_truncation > 0 or projected_inside(cam, vertices[0]):
+            if framing.clear(cam, vertices) and (framing.max_truncation > 0
+                                                 or projected_inside(cam, vertices[0])):
                 if may_occlude(cam, vertices, 0):
                     occ, visible = occlusion_of(Scene(cam, objects, []), 0)
                 else:  # exactly 0: the full render below counts the visible pixels
@@ -229,14 +237,26 @@ class CameraSearch:
         azimuth0: float,
         K: np.ndarray,
         zfar: float,
+        vertices: Sequence[np.ndarray] = (),
     ) -> None:
         self.framing, self.rng, self.objects, self.radii, self.centre = framing, rng, objects, radii, centre
         self.view, self.sectors, self.azimuth0, self.K, self.zfar = view, sectors, azimuth0, K, zfar
         self.diameter = objects[0].asset.diameter
+        self.vertices = np.concatenate(list(vertices)) if len(vertices) else np.zeros((0, 3))
         self.aim: dict | None = None
 
     def _camera(self, azimuth: float, elevation: float, distance: float, target: np.ndarray):
+        """The shell camera; with a clearance, a distance that would leave a vertex nearer than
+        the clearance (or behind the camera) is raised to the least that keeps every vertex clear,
+        up to the framing's largest distance: a vertex's depth is the distance plus its offset
+        from the target along the optical axis."""
         f = self.framing
+        if f.clearance > 0 and len(self.vertices):
+            back = np.array([np.cos(elevation) * np.cos(azimuth), np.cos(elevation) * np.sin(azimuth),
+                             np.sin(elevation)])  # from the target towards the camera
+            need = f.clearance + float(((self.vertices - target) @ back).max())
+            if distance < need <= f.distance[1] * self.diameter:
+                distance = need
         return room.shell_camera(self.K, f.width, f.height, target, distance, elevation, azimuth, self.zfar)
 
     def next(self):
@@ -254,8 +274,15 @@ class CameraSearch:
             azimuth = self.azimuth0 + self.view * sector + rng.uniform(0, sector)
             return self._camera(azimuth, np.radians(rng.uniform(low, high)), distance, target)
         radii = self.radii
-        k = 1 + int(rng.choice(len(self.objects) - 1, p=radii[1:] / radii[1:].sum()))
-        offset = self.objects[k].pose[:2, 3] - self.objects[0].pose[:2, 3]
+        centres = np.array([o.pose[:2, 3] for o in self.objects])
+        gaps = np.linalg.norm(centres[1:] - centres[0], axis=1)
+        # With a clearance, only a neighbour the camera can stand beyond (its far side nearer than the
+        # largest camera distance) can be looked past; else any, and the draw fails.
+        weights = radii[1:] * (gaps + radii[1:] + f.clearance <= f.distance[1] * self.diameter
+                               if f.clearance > 0 else 1.0)
+        weights = weights if weights.sum() > 0 else radii[1:]
+        k = 1 + int(rng.choice(len(self.objects) - 1, p=weights / weights.sum()))
+        offset = centres[k] - centres[0]
         self.aim = {
             "base": float(np.arctan2(offset[1], offset[0])),
             "sign": float(rng.choice([-1.0, 1.0])),
@@ -291,7 +318,7 @@ def alone_shots(rng: np.random.Generator, asset: Asset, framing: Framing, want: 
     """``want`` images of ``asset`` alone in a random orientation over black, each in view
     (`Framing.in_view`) within ``camera_retries * scene_retries`` draws, else `SceneError`."""
     from generators.render.raster import render as raster_render
-    from generators.render.visibility import visibility
+    from generators.render.visibility import visibility, world_vertices
     from generators.rotations import random_rotation
 
     K = framing.K
@@ -318,7 +345,7 @@ def alone_shots(rng: np.random.Generator, asset: Asset, framing: Framing, want: 
             scene = Scene(cam, [obj], lights, background=BLACK, ambient=0.3)
             frame = raster_render(scene)
             vis = visibility(scene, frame, [0])
-            if framing.in_view(vis):
+            if framing.in_view(vis) and framing.clear(cam, [world_vertices(obj)]):
                 break
             tries += 1
             if tries >= limit:

@@ -49,6 +49,64 @@ def _images(out):
                 yield split, folder, int(im), source
 
 
+# The dataset's K puts pixel i's centre at u = i; bop_toolkit's renderers sample it at i + 0.5.
+_HALF_PIXEL = np.array([[0.0, 0.0, 0.5], [0.0, 0.0, 0.5], [0.0, 0.0, 0.0]])
+
+
+def _toolkit_box(mask):
+    """bop_toolkit's misc.calc_2d_bbox over a mask's pixels (x, y, x_max - x_min, y_max - y_min)."""
+    ys, xs = np.nonzero(mask)
+    if len(xs) == 0:
+        return [-1, -1, -1, -1]
+    return [int(xs.min()), int(ys.min()), int(xs.max() - xs.min()), int(ys.max() - ys.min())]
+
+
+def _opengl_silhouette(model, R, t_mm, K, size):
+    """The model's silhouette as bop_toolkit's renderers make it: an OpenGL projection from ``K``
+    (pyrender's IntrinsicsCamera builds the same matrix as the toolkit's _calc_calib_proj), so
+    pixel i is sampled at u = i + 0.5."""
+    import trimesh
+
+    from generators.render.raster import _pyrender
+
+    pyrender = _pyrender()  # on the headless platform the renderer chooses
+    mesh = trimesh.Trimesh(model.vertices / 1000.0, model.faces, process=False)
+    scene = pyrender.Scene()
+    pose = np.eye(4)
+    pose[:3, :3], pose[:3, 3] = R, np.asarray(t_mm) / 1000.0
+    node = scene.add(pyrender.Mesh.from_trimesh(mesh, smooth=False), pose=pose)
+    flip = np.diag([1.0, -1.0, -1.0, 1.0])  # OpenCV camera (the poses) -> OpenGL camera
+    scene.add(pyrender.IntrinsicsCamera(K[0, 0], K[1, 1], K[0, 2], K[1, 2], znear=0.01, zfar=100.0), pose=flip)
+    renderer = pyrender.OffscreenRenderer(*size)
+    try:
+        # A single-sample pass: a multisampled one's depth is read at a sample off the pixel centre.
+        seg, _ = renderer.render(scene, flags=pyrender.RenderFlags.SEG, seg_node_map={node: (255, 255, 255)})
+    finally:
+        renderer.delete()
+    return seg[..., 0] > 0
+
+
+def test_a_renderer_with_bop_toolkits_projection_draws_the_exported_masks(exported):
+    """cam_K is what bop_toolkit needs: its OpenGL projection of the exported models at the exported
+    poses gives the exported amodal masks, where the dataset's own K would be half a pixel off."""
+    import trimesh
+
+    _, out = exported
+    folder = sorted((out / "test_ic").iterdir())[0]
+    camera, gts = _json(folder / "scene_camera.json")["0"], _json(folder / "scene_gt.json")["0"]
+    K = np.reshape(camera["cam_K"], (3, 3))
+    size = (_json(out / "camera.json")["width"], _json(out / "camera.json")["height"])
+    for k, gt in enumerate(gts):
+        mask = _png(folder / "mask" / f"{0:06d}_{k:06d}.png") == 255
+        if mask.sum() < 50:
+            continue
+        model = trimesh.load(out / "models" / f"obj_{gt['obj_id']:06d}.ply", process=False)
+        R, t = np.reshape(gt["cam_R_m2c"], (3, 3)), gt["cam_t_m2c"]
+        wrong = (_opengl_silhouette(model, R, t, K - _HALF_PIXEL, size) != mask).sum()
+        right = (_opengl_silhouette(model, R, t, K, size) != mask).sum()
+        assert right <= 2 < wrong, (k, right, wrong, mask.sum())
+
+
 def test_images_poses_masks_and_depth_match_the_shards(exported):
     ds, out = exported
     objects = {int(k): v for k, v in _json(out / "models" / "objects.json").items()}
@@ -62,7 +120,7 @@ def test_images_poses_masks_and_depth_match_the_shards(exported):
         infos = _json(folder / "scene_gt_info.json")[str(im)]
         name = f"{im:06d}"
         assert np.array_equal(_png(folder / "rgb" / f"{name}.png"), row["image"])
-        np.testing.assert_allclose(np.reshape(camera["cam_K"], (3, 3)), row["K"])
+        np.testing.assert_allclose(np.reshape(camera["cam_K"], (3, 3)), row["K"] + _HALF_PIXEL)
         np.testing.assert_allclose(np.reshape(camera["cam_R_w2c"], (3, 3)), row["camera_R"])
         np.testing.assert_allclose(np.array(camera["cam_t_w2c"]) / 1000.0, row["camera_t"])
         depth = _png(folder / "depth" / f"{name}.png")
@@ -84,8 +142,10 @@ def test_images_poses_masks_and_depth_match_the_shards(exported):
             assert info["px_count_visib"] == (visib == 255).sum() == row["px_count_visib"][k]
             assert info["px_count_valid"] == ((full == 255) & (depth > 0)).sum()
             assert info["px_count_all"] == row["px_count_all"][k]
-            assert info["bbox_visib"] == list(row["bbox_visib"][k])
+            assert info["bbox_visib"] == list(row["bbox_visib"][k]) == _toolkit_box(visib == 255)
             assert info["bbox_obj"] == list(row["bbox_obj"][k])
+            if info["px_count_visib"] == 0:  # calc_gt_info: no visible pixel, no boxes
+                assert info["bbox_obj"] == info["bbox_visib"] == [-1, -1, -1, -1]
             assert info["visib_fract"] == pytest.approx(row["visib_fract"][k])
         assert gts[0]["obj_id"] == next(i for i, o in objects.items()
                                         if (o["category"], o["instance"]) == (row["category"], row["object"]))
@@ -134,7 +194,8 @@ def test_models_are_the_dataset_meshes_in_mm(exported):
             assert cKDTree(model.vertices).query(moved)[0].max() < 1e-3 * entry["diameter"]
     camera = _json(out / "camera.json")
     K = ds.get("train", 0, ["K"])["K"]
-    assert (camera["fx"], camera["cx"], camera["width"], camera["height"]) == (K[0, 0], K[0, 2], 128, 96)
+    assert (camera["fx"], camera["cx"], camera["cy"], camera["width"], camera["height"]) == (
+        K[0, 0], K[0, 2] + 0.5, K[1, 2] + 0.5, 128, 96)
     params = (out / "dataset_params.md").read_text()
     assert "p['im_size'] = (128, 96)" in params
     symmetric = sorted(int(i) for i, o in objects.items() if o["symmetry"] != "none")

@@ -98,6 +98,23 @@ def test_every_sample_meets_its_occlusion_and_truncation_bounds(occluded):
             assert row["px_count_visib"][0] == modal.sum() and row["px_count_amodal"][0] == amodal[0].sum()
 
 
+def test_the_camera_keeps_clear_of_every_object(occluded):
+    """No object of any image crosses the camera plane or lies behind it: every vertex of all five
+    objects (the dataset's meshes at the stored poses) lies at least CAMERA_CLEARANCE in front of the
+    camera, so no pixel is nearer (bop_toolkit's renderers clip at the near plane); the card says so."""
+    _, ds = occluded
+    nearest = []
+    for split in ds.splits:
+        for row in ds.iter_rows(split):
+            for k in range(row["num_objects"]):
+                _, z = _project(ds.mesh(row["meshes"][k]), row["R"][k], row["t"][k], row["K"])
+                nearest.append(z.min())
+            assert row["depth"].min() >= mcms.CAMERA_CLEARANCE - 1e-4
+    assert min(nearest) >= mcms.CAMERA_CLEARANCE - 1e-9
+    assert ds.card.labels["camera_clearance_m"] == {"value": mcms.CAMERA_CLEARANCE}
+    assert ds.card.labels["K"]["pixel_centre"] == "integer"
+
+
 def test_poses_sit_on_the_masks_and_the_depth(occluded):
     config, ds = occluded
     for row in ds.iter_rows("train"):
