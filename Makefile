@@ -3,8 +3,9 @@ VENV      := .venv
 PY        := $(VENV)/bin/python
 PIP       := $(PY) -m pip --disable-pip-version-check -q
 STAMP     := $(VENV)/.mvsuite-installed
-# EGL and OSMesa for headless rendering (pyrender, mujoco); usually already on the machine.
-APT       := libegl1 libgl1 libgl1-mesa-dri libosmesa6
+# EGL and OSMesa for headless rendering (pyrender, mujoco), usually already on the machine; Chromium
+# and its WebDriver for the browser test of the leaderboard site (tests/leaderboard/test_site_browser.py).
+APT       := libegl1 libgl1 libgl1-mesa-dri libosmesa6 chromium chromium-driver
 DEMO_DIR  ?= $(or $(MVSUITE_HOME),$(HOME)/.cache/mvsuite)/demo
 
 .PHONY: setup demo test lint clean

@@ -15,11 +15,16 @@ import statistics
 from collections.abc import Iterable
 from dataclasses import dataclass
 
+from leaderboard.metrics import METRICS
 from leaderboard.records import ResultRecord
 from leaderboard.tables import EVAL_SPLITS, MISSING, fixed, markdown_escape, row_name
 
 # curve name -> axis label: the context size (Fig. 3.2) and the validation score during training
 QUANTITIES = {"context_size": "context size K", "validation": "training step"}
+# curve name -> the plot's x axis, with its unit
+X_AXES = {"context_size": "context size K (images per task)", "validation": "training step (optimiser steps)"}
+UNITS = {"metres": "m", "pixels": "px", "degrees": "°", "decibels": "dB", "nats": "nats",
+         "fraction": "fraction", "score": "unitless"}
 SPLIT_NAMES = {**EVAL_SPLITS, "val_ic": "val IC"}  # a line's split in its name
 PALETTE = ("#1f77b4", "#d62728", "#2ca02c", "#9467bd", "#ff7f0e", "#17becf", "#8c564b", "#e377c2",
            "#7f7f7f", "#bcbd22")
@@ -134,6 +139,14 @@ def _ticks(low: float, high: float, count: int = 5) -> list[float]:
     return [k * step for k in range(first, math.floor(high / step + 1e-9) + 1)]
 
 
+def y_axis(cs: CurveSet) -> str:
+    """The metric's label with its unit (`leaderboard.metrics`), unless the label ends in one."""
+    metric = METRICS.get(cs.metric)
+    if metric is None or cs.label.endswith(")"):
+        return cs.label
+    return f"{cs.label} ({UNITS.get(metric.unit, metric.unit)})"
+
+
 def svg_plot(cs: CurveSet, width: int = 720) -> str:
     """The curve set as a standalone SVG line plot (deterministic text); taller with many lines."""
     left, right, top, bottom = 64, 250, 36, 48
@@ -169,9 +182,9 @@ def svg_plot(cs: CurveSet, width: int = 720) -> str:
                        f'stroke="#444"/>')
             out.append(f'<text x="{x:.1f}" y="{top + plot_h + 18}" text-anchor="middle">{int(tick)}</text>')
     out.append(f'<text x="{left + plot_w / 2:.1f}" y="{height - 10}" text-anchor="middle">'
-               f'{e(QUANTITIES.get(cs.curve, cs.curve))}</text>')
+               f'{e(X_AXES.get(cs.curve, cs.curve))}</text>')
     out.append(f'<text x="16" y="{top + plot_h / 2:.1f}" text-anchor="middle" '
-               f'transform="rotate(-90 16 {top + plot_h / 2:.1f})">{e(cs.label)} '
+               f'transform="rotate(-90 16 {top + plot_h / 2:.1f})">{e(y_axis(cs))} '
                f'{"↑" if cs.higher_is_better else "↓"}</text>')
     rows = list(dict.fromkeys(line.row for line in cs.lines))
     for i, line in enumerate(cs.lines):

@@ -86,12 +86,16 @@ _DECLARED = (
     Metric("silhouette", True, -1, 1, "score"),
     Metric("calinski_harabasz", True, 0, INF, "score"),
     Metric("davies_bouldin", False, 0, INF, "score"),
+    # object discovery: the mean number of slots a model used per image (mean-shift's vary; K for most
+    # inits). A count, not a score: "higher" only orders the column (clevr10: which inits add slots)
+    Metric("slots", True, 0, INF, "score"),
     # images: PSNR >= 0 for pixels within the data range (+inf for identical images: see above)
     Metric("psnr", True, 0, INF, "decibels"),
     Metric("ssim", True, -1, 1, "score"),
     # grasping
     Metric("grasp_error_rate", False, 0, 1, "fraction"),
     Metric("grasp_accuracy", True, 0, 1, "fraction"),
+    Metric("grasp_accuracy_accumulated", True, 0, 1, "fraction"),  # closed loop, accumulated context
 )
 
 METRICS: dict[str, Metric] = {m.name: m for m in _DECLARED}

@@ -14,7 +14,10 @@ Schema version 2, which new records are written with, declares besides the field
 - ``clustering``, the clustering scores of the method's task representations (thesis Table 3.11);
 - ``per_category``, the metrics per category of each test split (the 6D-pose Tables 4.3 and 4.4);
 - ``eval_dataset``, the benchmark dataset (and its fingerprint) the test splits came from when it is
-  not the training one (train on PBR-MCMS, test on Occlusion-MCMS: Table 4.6).
+  not the training one (train on PBR-MCMS, test on Occlusion-MCMS: Table 4.6);
+- ``submission``, on a record that `mvbench submit` wrote: the predictions file it re-scored
+  (``file``, ``format``, ``sha256``). A record without it is self-reported (`mvbench run`'s own
+  evaluation); the tables say which is which.
 
 Version-1 records are read as well: they may hold any of these fields and may leave out ``label``.
 A record keeps the version it was read with, so writing it back gives the same bytes.
@@ -39,7 +42,8 @@ from leaderboard.files import write_atomic
 
 SCHEMA_VERSION = 2  # what new records are written with
 READABLE_VERSIONS = (1, 2)
-OPTIONAL = ("curves", "clustering", "per_category", "eval_dataset")  # left out of the JSON when empty
+# left out of the JSON when empty
+OPTIONAL = ("curves", "clustering", "per_category", "eval_dataset", "submission")
 SPLITS = ("val_ic", "test_ic", "test_cc")  # the splits a record may hold metrics for
 _SHA256 = re.compile(r"[0-9a-f]{64}")
 
@@ -80,6 +84,7 @@ class ResultRecord:
     clustering: dict[str, Any] | None = None  # {"splits", "tasks", "categories", "scores"}
     per_category: dict[str, dict[str, dict[str, float]]] = field(default_factory=dict)  # split.cat.metric
     eval_dataset: dict[str, str] | None = None  # {"dataset", "fingerprint"} of the test splits' dataset
+    submission: dict[str, str] | None = None  # {"file", "format", "sha256"}: re-scored by mvbench submit
 
     def __post_init__(self) -> None:
         for f in fields(self):
@@ -382,6 +387,15 @@ def _eval_dataset(name: str, value: Any) -> dict[str, str] | None:
             "fingerprint": _fingerprint(f"{name}.fingerprint", value["fingerprint"])}
 
 
+def _submission(name: str, value: Any) -> dict[str, str] | None:
+    if value is None:
+        return None
+    value = _object(name, value)
+    _keys(name, value, {"file", "format", "sha256"})
+    return {"file": _name(f"{name}.file", value["file"]), "format": _name(f"{name}.format", value["format"]),
+            "sha256": _fingerprint(f"{name}.sha256", value["sha256"])}
+
+
 _CHECKS: dict[str, Callable[[str, Any], Any]] = {
     "schema_version": _int, "method": _name, "method_version": _name, "dataset": _name,
     "recipe": _name, "recipe_version": _name, "variant": _optional_str, "preset": _name,
@@ -390,7 +404,7 @@ _CHECKS: dict[str, Callable[[str, Any], Any]] = {
     "eval_seconds": _seconds, "device": _str, "hardware": _str, "software": _software,
     "git_commit": _optional_str, "date": _date, "created_by": _str,
     "label": _optional_name, "curves": _curves, "clustering": _clustering,
-    "per_category": _per_category, "eval_dataset": _eval_dataset,
+    "per_category": _per_category, "eval_dataset": _eval_dataset, "submission": _submission,
 }
 
 

@@ -1,12 +1,19 @@
 """Leaderboard tables in the thesis' shape, built from accepted result records.
 
 One table per (dataset, preset); a row per method variant (a record's ``label``, e.g.
-``cnp (max, FCL) + DA``, or else its method); for each evaluation split present (``test_ic``
-as IC, ``test_cc`` as CC) the headline metric and then every other metric that all the table's
-records with that split report. A cell is the mean ± sample standard deviation (n − 1) over seeds,
-and the mean alone for a single seed (whose spread is unknown, not zero); the best mean of each
-column is bold. Numbers in a column share one number of decimals: enough for three significant
-digits of the largest mean, at least two.
+``cnp (max, FCL) + DA``, or else its method), self-reported (`mvbench run`'s own evaluation) and
+re-scored (`mvbench submit`) records apart; for each evaluation split present (``test_ic`` as IC,
+``test_cc`` as CC) the headline metric and then every other metric that all the table's records
+with that split report. A cell is the mean ± sample standard deviation (n − 1) over seeds, and the
+mean alone for a single seed (whose spread is unknown, not zero).
+
+Rows are sorted by the first headline column, best first (the direction `leaderboard.metrics`
+declares, as the records' ``metric_info`` says), rows without it last; a floor method's row
+(`FLOOR_METHODS`: the context mean for regression) is sorted with the others, so that it shows what
+beats it. Numbers in a column share one number of decimals, chosen from the spread: one
+significant digit of the column's smallest non-zero standard deviation (without any spread, three
+significant digits of the largest mean, at least two). The best mean of a column is bold only when
+it beats the next best by more than the larger standard deviation of the two (`BOLD_RULE`).
 
 The CSV is safe to open in a spreadsheet: a text cell that a spreadsheet would run as a formula
 (it starts with ``=``, ``+``, ``-`` or ``@``, after any leading whitespace, or with a tab or a
@@ -18,8 +25,10 @@ itself and are written as they are: a negative mean stays ``-0.25``, a number, n
 from __future__ import annotations
 
 import csv
+import dataclasses
 import io
 import math
+import re
 import statistics
 from collections.abc import Iterable
 from dataclasses import dataclass
@@ -31,6 +40,10 @@ MISSING = "—"
 CLUSTERING = "clustering"  # the columns of a clustering table take the records' clustering scores
 CLUSTER_ORDER = ("cluster_ari", "mutual_info", "silhouette", "calinski_harabasz", "davies_bouldin")
 PER_CATEGORY = "per_category:"  # + a split: columns are that split's categories, cells the headline
+# The methods whose rows are a table's floor: predict without learning from the images
+FLOOR_METHODS = ("context-mean", "no-context", "random")
+BOLD_RULE = ("the best mean of a column is bold only where it beats the next best by more than the "
+             "larger standard deviation of the two (so never for one seed, whose spread is unknown)")
 
 
 @dataclass(frozen=True)
@@ -61,10 +74,17 @@ class Row:
     seeds: tuple[int, ...]
     cells: tuple[Cell | None, ...]  # one per column; None where the method has no such split
     label: str | None = None  # the records' label: the method and its variant
+    submitted: bool = False  # re-scored by `mvbench submit`, not the run's own evaluation
+    commits: tuple[str, ...] = ()  # the records' code commits (git), distinct, sorted
+    records: tuple[ResultRecord, ...] = ()  # behind the row, by seed
 
     @property
     def n(self) -> int:
         return len(self.seeds)
+
+    @property
+    def floor(self) -> bool:
+        return self.method in FLOOR_METHODS
 
     @property
     def name(self) -> str:
@@ -95,21 +115,35 @@ class Table:
         return tuple(sorted({s for row in self.rows for s in row.seeds}))
 
     def decimals(self, j: int) -> int:
+        """One significant digit of the column's smallest spread; without one, three of its largest mean."""
+        spreads = [c.std for c in self._column(j) if c.n > 1 and math.isfinite(c.std) and c.std > 0]
+        if spreads:
+            return min(6, max(0, -math.floor(math.log10(min(spreads)))))
         means = [abs(c.mean) for c in self._column(j) if math.isfinite(c.mean) and c.mean != 0]
         if not means:
             return 2
         return min(6, max(2, 2 - math.floor(math.log10(max(means)))))
 
     def best(self, j: int) -> frozenset[int]:
-        """Rows whose mean in column j is the best, as displayed (ties are all best)."""
+        """The row whose mean in column j is bold (`BOLD_RULE`), or none."""
         sign = 1 if self.columns[j].higher_is_better else -1
-        means = {i: row.cells[j].mean for i, row in enumerate(self.rows)
-                 if row.cells[j] is not None and math.isfinite(row.cells[j].mean)}
-        if not means:
+        ranked = sorted((i for i, row in enumerate(self.rows)
+                         if row.cells[j] is not None and math.isfinite(row.cells[j].mean)),
+                        key=lambda i: -sign * self.rows[i].cells[j].mean)
+        if len(ranked) < 2:
             return frozenset()
-        d = self.decimals(j)
-        top = fixed(max(means.values(), key=lambda m: sign * m), d)
-        return frozenset(i for i, m in means.items() if fixed(m, d) == top)
+        first, second = self.rows[ranked[0]].cells[j], self.rows[ranked[1]].cells[j]
+        if first.n < 2 or second.n < 2:
+            return frozenset()
+        gap = sign * (first.mean - second.mean)
+        return frozenset({ranked[0]}) if gap > max(first.std, second.std) else frozenset()
+
+    @property
+    def sort_column(self) -> int | None:
+        """The column rows are sorted by: the first headline column, else the first column."""
+        if not self.columns:
+            return None
+        return next((j for j, c in enumerate(self.columns) if c.metric == self.headline), 0)
 
     def cell_text(self, i: int, j: int) -> str:
         """``mean ± std`` in the column's decimals (the mean alone from one seed), with ``(n=k)`` where
@@ -137,7 +171,7 @@ def row_name(record: ResultRecord) -> str:
 
 
 def build_tables(records: Iterable[ResultRecord]) -> list[Table]:
-    """Tables sorted by (dataset, preset), rows by name.
+    """Tables sorted by (dataset, preset), rows by the headline, best first (ties by name).
 
     Expects records accepted by :func:`leaderboard.validate.validate`; raises ValueError where a
     table's records cite different fingerprints or headlines, which validation rules out.
@@ -205,13 +239,20 @@ def _table(records: list[ResultRecord], splits: tuple[str, ...]) -> Table:
         for metric in ordered:
             info = next(r.metric_info[metric] for r in having)
             columns.append(Column(split, metric, info["label"], info["higher_is_better"]))
-    by_row: dict[tuple[str, str], list[ResultRecord]] = {}
+    by_row: dict[tuple[str, str, bool], list[ResultRecord]] = {}
     for record in records:
-        by_row.setdefault((row_name(record), record.method), []).append(record)
-    rows = tuple(_row(runs, columns) for _, runs in sorted(by_row.items()))
+        by_row.setdefault((row_name(record), record.method, record.submission is not None), []).append(record)
+    rows = [_row(runs, columns) for _, runs in sorted(by_row.items())]
     test = first.eval_dataset["fingerprint"] if first.eval_dataset else None
-    return Table(table_dataset(first), first.preset, first.fingerprint, first.recipe, first.recipe_version,
-                 first.variant, first.headline, tuple(columns), rows, test, first.eval_draws)
+    table = Table(table_dataset(first), first.preset, first.fingerprint, first.recipe, first.recipe_version,
+                  first.variant, first.headline, tuple(columns), tuple(rows), test, first.eval_draws)
+    j = table.sort_column
+    if j is not None:
+        sign = 1 if columns[j].higher_is_better else -1
+        # sorted() is stable: rows with equal scores stay in name order
+        rows.sort(key=lambda row: (row.cells[j] is None or not math.isfinite(row.cells[j].mean),
+                                   -sign * row.cells[j].mean if row.cells[j] is not None else 0.0))
+    return dataclasses.replace(table, rows=tuple(rows))
 
 
 def _row(runs: list[ResultRecord], columns: list[Column]) -> Row:
@@ -223,32 +264,21 @@ def _row(runs: list[ResultRecord], columns: list[Column]) -> Row:
         cells.append(Cell(statistics.fmean(values), statistics.stdev(values) if len(values) > 1 else math.nan,
                           len(values)) if values else None)
     versions = sorted({r.method_version for r in runs})
-    return Row(runs[0].method, ", ".join(versions), tuple(r.seed for r in runs), tuple(cells), runs[0].label)
+    commits = tuple(sorted({r.git_commit for r in runs if r.git_commit}))
+    return Row(runs[0].method, ", ".join(versions), tuple(r.seed for r in runs), tuple(cells), runs[0].label,
+               runs[0].submission is not None, commits, tuple(runs))
 
 
 # --- renderings --------------------------------------------------------------------------------------
 
 def markdown_escape(text: str) -> str:
-    """Text safe inside a Markdown table cell: HTML escaped, no live ``|``, emphasis or code marks."""
-    out = text.replace("\\", "\\\\").replace("&", "&amp;").replace("<", "&lt;").replace(">", "&gt;")
-    for ch in "|*_`[]":
-        out = out.replace(ch, "\\" + ch)
-    return " ".join(out.split())  # a newline would end the table row
-
-
-def markdown_table(table: Table) -> str:
-    """The table as GitHub-flavoured Markdown (no trailing newline)."""
-    header = ["Method", "n"] + [markdown_escape(c.heading) for c in table.columns]
-    align = [":---"] + ["---:"] * (len(header) - 1)
-    lines = ["| " + " | ".join(header) + " |", "| " + " | ".join(align) + " |"]
-    best = [table.best(j) for j in range(len(table.columns))]
-    for i, row in enumerate(table.rows):
-        cells = [markdown_escape(row.name), str(row.n)]
-        for j in range(len(table.columns)):
-            text = table.cell_text(i, j)
-            cells.append(f"**{text}**" if i in best[j] else text)
-        lines.append("| " + " | ".join(cells) + " |")
-    return "\n".join(lines)
+    """Text that Markdown shows as itself in a table cell or heading: a backslash before each character
+    it would read as markup (``\\ | * _ ` [ ] ~ <``, and ``&`` where it would start an entity), the
+    rest as it is, so ``a->b`` reads ``a->b``; whitespace runs become one space (a newline would end
+    the table row)."""
+    out = re.sub(r"([\\|*_`\[\]~<])", r"\\\1", text)
+    out = re.sub(r"&(?=#?\w+;)", r"\\&", out)
+    return " ".join(out.split())
 
 
 # what makes a spreadsheet read a cell as a formula (OWASP, "CSV Injection")
@@ -265,7 +295,8 @@ def spreadsheet_text(text: str) -> str:
 
 
 CSV_FIELDS = ("dataset", "preset", "fingerprint", "method", "method_version", "split", "metric", "label",
-              "higher_is_better", "mean", "std", "n", "row")  # label: the metric's; row: the table row's
+              "higher_is_better", "mean", "std", "n", "row", "scoring", "git_commit")
+# label: the metric's; row: the table row's; scoring: self-reported or re-scored; git_commit: the records'
 
 
 def csv_text(table: Table) -> str:
@@ -282,5 +313,6 @@ def csv_text(table: Table) -> str:
                     col.split, col.metric, col.label)
             writer.writerow([*map(spreadsheet_text, text), str(col.higher_is_better).lower(),
                              repr(cell.mean), "" if cell.n == 1 else repr(cell.std), cell.n,
-                             spreadsheet_text(row.name)])
+                             spreadsheet_text(row.name), "re-scored" if row.submitted else "self-reported",
+                             spreadsheet_text(" ".join(row.commits))])
     return buf.getvalue()

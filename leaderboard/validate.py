@@ -42,15 +42,16 @@ def validate(records_with_paths: Iterable[tuple[str, ResultRecord | Exception]],
     shown = _shown_splits(items, known_methods, pinned)
     accepted: list[ResultRecord] = []
     rejected: list[tuple[str, str]] = []
-    seeds: dict[tuple[str, str, str, str, int], str] = {}
+    seeds: dict[tuple[str, str, str, str, int, bool], str] = {}
     tables: dict[tuple[str, str], tuple[str, ResultRecord]] = {}
-    methods: dict[tuple[str, str, str], tuple[str, ResultRecord]] = {}
+    methods: dict[tuple[str, str, str, bool], tuple[str, ResultRecord]] = {}
     for path, item in items:
         reason = (_schema(item) or _known(item, known_methods, pinned) or _finite(item)
                   or _declared(item) or _complete(item, shown) or _consistent(item, tables, methods))
         if reason is None:
             row = item.label or item.method
-            seed_key = (item.method, row, item.dataset, item.preset, item.seed)
+            # a submission's row is apart from the run's it may re-score (`leaderboard.tables`)
+            seed_key = (item.method, row, item.dataset, item.preset, item.seed, item.submission is not None)
             if seed_key in seeds:
                 reason = (f"duplicate seed {item.seed} for {row} on {item.dataset}/{item.preset} "
                           f"(first in {seeds[seed_key]})")
@@ -60,7 +61,7 @@ def validate(records_with_paths: Iterable[tuple[str, ResultRecord | Exception]],
         accepted.append(item)
         seeds[seed_key] = path
         tables.setdefault((item.dataset, item.preset), (path, item))
-        methods.setdefault((item.method, item.dataset, item.preset), (path, item))
+        methods.setdefault(_method_key(item), (path, item))
     return accepted, rejected
 
 
@@ -75,7 +76,7 @@ def _schema(item: ResultRecord | Exception) -> str | None:
 
 
 def _known(record: ResultRecord, known_methods: set[str], pinned: dict[tuple[str, str], str]) -> str | None:
-    if record.method not in known_methods:
+    if record.method not in known_methods and record.submission is None:  # a submission's method is anyone's
         return f"unknown method {record.method!r}"
     key = (record.dataset, record.preset)
     if key not in pinned:
@@ -183,13 +184,18 @@ def _consistent(record: ResultRecord, tables: dict, methods: dict) -> str | None
         if record.eval_draws != first.eval_draws:
             return (f"scored on {record.eval_draws} evaluation draws, {first_path} on "
                     f"{first.eval_draws}, for {where}")
-    key = (record.method, record.dataset, record.preset)
+    key = _method_key(record)
     if key in methods:
         first_path, first = methods[key]
         if record.method_version != first.method_version:
             return (f"method_version {record.method_version!r} differs from {first.method_version!r} "
                     f"in {first_path} for {record.method} on {record.dataset}/{record.preset}")
     return None
+
+
+def _method_key(record: ResultRecord) -> tuple[str, str, str, bool]:
+    """A row averages one method version; a submission (version "submission") is a row of its own."""
+    return record.method, record.dataset, record.preset, record.submission is not None
 
 
 def _one_line(exc: Exception) -> str:

@@ -58,11 +58,13 @@ def summarise(errors: dict[str, np.ndarray]) -> dict[str, float]:
 
 
 def evaluate_pose(
-    method: Method, index: PoseIndex, context: int, tasks_per_batch: int, device: str
+    method: Method, index: PoseIndex, context: int, tasks_per_batch: int, device: str,
+    predictions: dict[int, tuple[np.ndarray, np.ndarray]] | None = None,
 ) -> tuple[dict[str, float], dict[str, dict[str, float]]]:
     """(metrics over the split, metrics per category) of ``method`` on the fixed episodes; with the
-    keypoint-offset L1 error (``kp_l1``) where the method's ``predict_with_offset_error`` gives one."""
-    by_category: dict[str, list[dict[str, np.ndarray]]] = {}
+    keypoint-offset L1 error (``kp_l1``) where the method's ``predict_with_offset_error`` gives one.
+    ``predictions``, where given, receives each task's predicted (R (T, 3, 3), t (T, 3))."""
+    scored: list[tuple[int, dict[str, np.ndarray]]] = []
     with torch.no_grad():
         for batch, tasks in eval_pose_batches(index, context, tasks_per_batch):
             pred, l1 = method.predict_with_offset_error(batch.to(device))
@@ -76,7 +78,20 @@ def evaluate_pose(
                 errors = per_image_errors(index, task, R, t, R_gt[b], t_gt[b])
                 if l1 is not None:
                     errors["kp_l1"] = l1[b]
-                by_category.setdefault(index.task_keys[task][0], []).append(errors)
+                if predictions is not None:
+                    predictions[task] = (R, t)
+                scored.append((task, errors))
+    return summarise_tasks(index, scored)
+
+
+def summarise_tasks(
+    index: PoseIndex, scored: list[tuple[int, dict[str, np.ndarray]]]
+) -> tuple[dict[str, float], dict[str, dict[str, float]]]:
+    """(metrics over the split, metrics per category) of each task's `per_image_errors`, in the
+    order they were scored (a submission is scored by the same function: `benchmarks.submission`)."""
+    by_category: dict[str, list[dict[str, np.ndarray]]] = {}
+    for task, errors in scored:
+        by_category.setdefault(index.task_keys[task][0], []).append(errors)
 
     def merged(parts: list[dict[str, np.ndarray]]) -> dict[str, np.ndarray]:
         return {k: np.concatenate([p[k] for p in parts]) for k in parts[0]}

@@ -12,6 +12,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import Any, ClassVar
 
+import numpy as np
 import torch
 
 from baselines.api import Method, TaskSpec
@@ -57,6 +58,7 @@ class PoseTask:
         w, h = size
         self.spec = TaskSpec((3, h, w), 12, "vector")
         self.per_category: dict[str, dict[str, dict[str, float]]] = {}
+        self.predictions: dict[str, dict[int, tuple[np.ndarray, np.ndarray]]] = {}  # split -> task -> (R, t)
 
     def train_episodes(self, seed: int, steps: int, start: int) -> torch.utils.data.Dataset:
         b = self.bench
@@ -68,8 +70,10 @@ class PoseTask:
         return [s for s in EVAL_SPLITS if s in self.indexes]
 
     def evaluate(self, method: Method, split: str, device: str) -> dict[str, float]:
+        self.predictions[split] = {}  # `mvbench run --save-predictions` writes the test splits'
         overall, by_category = evaluate_pose(
-            method, self.indexes[split], self.bench.eval_context, self.bench.tasks_per_batch, device
+            method, self.indexes[split], self.bench.eval_context, self.bench.tasks_per_batch, device,
+            self.predictions[split],
         )
         self.per_category[split] = by_category
         return overall

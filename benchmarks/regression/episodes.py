@@ -91,23 +91,29 @@ class TrainEpisodes(torch.utils.data.Dataset):
         return episode.to_batch()
 
 
-def eval_batches(index: TaskIndex, k: int, targets: int, tasks_per_batch: int,
-                 draws: int = 1) -> Iterator[Batch]:
-    """The fixed evaluation episodes of a split: every task ``draws`` times, each draw of contexts
-    and targets seeded by (task, draw), all tasks of draw 0 first. A generator, so evaluating a
-    large split holds one batch of decoded images at a time."""
+def eval_rows(index: TaskIndex, k: int, targets: int,
+              draws: int = 1) -> Iterator[tuple[int, int, np.ndarray]]:
+    """(draw, task, its K+T rows: contexts then targets) of every fixed evaluation episode, in the
+    order `eval_batches` scores them: every task of draw 0 first, each draw seeded by (task, draw).
+    Reads no image, so a submission is checked against the same episodes (`benchmarks.submission`)."""
     k = index.max_context(k)
     for draw in range(draws):
-        for first in range(0, len(index), tasks_per_batch):
-            group = range(first, min(first + tasks_per_batch, len(index)))
-            stream = (DRAW_STREAM, draw) if draw else ()
-            parts = [draw_episode(index, [task], k, targets, eval_rng(task, stream)) for task in group]
-            yield Episode(
-                *(
-                    np.concatenate([getattr(p, f) for p in parts])
-                    for f in ("context_x", "context_y", "target_x", "target_y")
-                )
-            ).to_batch()
+        stream = (DRAW_STREAM, draw) if draw else ()
+        for task in range(len(index)):
+            yield draw, task, index.pick([task], k, targets, eval_rng(task, stream))[0]
+
+
+def eval_batches(index: TaskIndex, k: int, targets: int, tasks_per_batch: int,
+                 draws: int = 1) -> Iterator[Batch]:
+    """The fixed evaluation episodes of a split (`eval_rows`), ``tasks_per_batch`` tasks a batch. A
+    generator, so evaluating a large split holds one batch of decoded images at a time."""
+    k = index.max_context(k)
+    group: list[np.ndarray] = []
+    for _, task, rows in eval_rows(index, k, targets, draws):
+        group.append(rows)
+        if len(group) == tasks_per_batch or task == len(index) - 1:
+            yield load_episode(index, np.stack(group), k).to_batch()
+            group = []
 
 
 def curve_batches(index: TaskIndex, largest: int, targets: int, tasks_per_batch: int,

@@ -32,16 +32,23 @@ def score(bench: BenchmarkDataset, pred: np.ndarray, target: np.ndarray) -> dict
     return out
 
 
-def evaluate(method: Method, bench: BenchmarkDataset, index: TaskIndex, device: str,
-             draws: int = 1) -> dict[str, float]:
-    """Every metric over the targets of ``draws`` fixed draws of every task of ``index``."""
+def predict(method: Method, bench: BenchmarkDataset, index: TaskIndex, device: str,
+            draws: int = 1) -> tuple[np.ndarray, np.ndarray]:
+    """(predictions, labels), each (N, D), of the targets of ``draws`` fixed draws of every task of
+    ``index``, in the order of `benchmarks.regression.episodes.eval_rows`."""
     preds, targets = [], []
     with torch.no_grad():
         for batch in eval_batches(index, bench.eval_context, bench.targets, bench.tasks_per_batch, draws):
             batch = batch.to(device)
             preds.append(method.predict(batch).reshape(-1, batch.target_y.shape[-1]).cpu().numpy())
             targets.append(batch.target_y.reshape(-1, batch.target_y.shape[-1]).cpu().numpy())
-    return score(bench, np.concatenate(preds), np.concatenate(targets))
+    return np.concatenate(preds), np.concatenate(targets)
+
+
+def evaluate(method: Method, bench: BenchmarkDataset, index: TaskIndex, device: str,
+             draws: int = 1) -> dict[str, float]:
+    """Every metric over the targets of ``draws`` fixed draws of every task of ``index``."""
+    return score(bench, *predict(method, bench, index, device, draws))
 
 
 class RegressionTask:
@@ -72,6 +79,7 @@ class RegressionTask:
                              bench.label_period)
         if eval_dataset is not None:
             self._check_eval(other)
+        self.predictions: dict[str, np.ndarray] = {}  # split -> its last evaluation's (N, D) predictions
 
     def _check_eval(self, other: BenchmarkDataset) -> None:
         """A test set of another dataset must feed the method what it was built for."""
@@ -100,7 +108,9 @@ class RegressionTask:
     def evaluate(self, method: Method, split: str, device: str) -> dict[str, float]:
         # validation (model selection, every eval_every steps) scores one draw; the tests, eval_draws
         draws = self.bench.eval_draws if split in TEST_SPLITS else 1
-        return evaluate(method, self.bench, self.indexes[split], device, draws)
+        preds, labels = predict(method, self.bench, self.indexes[split], device, draws)
+        self.predictions[split] = preds  # `mvbench run --save-predictions` writes the test splits'
+        return score(self.bench, preds, labels)
 
     @property
     def record_config(self) -> dict[str, Any]:

@@ -6,9 +6,9 @@ import json
 import pytest
 
 from leaderboard.curves import build_curves, markdown_curve_table, svg_plot
-from leaderboard.page import write_report
+from leaderboard.page import markdown_table, write_report
 from leaderboard.records import RecordError, ResultRecord
-from leaderboard.tables import build_clustering_tables, build_tables, markdown_table
+from leaderboard.tables import build_clustering_tables, build_tables
 from leaderboard.validate import validate
 from tests.leaderboard.factory import KNOWN, METRIC_INFO, PINNED, make_record
 
@@ -79,11 +79,12 @@ def test_rows_are_named_by_label_and_clustering_has_its_own_table():
     table = build_tables(records)[0]
     assert [row.name for row in table.rows] == ["cnp (max) + DA", "cnp (max, FCL) + DA", "context-mean"]
     clusters = build_clustering_tables(records)
-    assert [[r.name for r in t.rows] for t in clusters] == [["cnp (max) + DA", "cnp (max, FCL) + DA"]]
+    # by the first score (ARI), best first; no bold: FCL has one seed, so no spread to beat
+    assert [[r.name for r in t.rows] for t in clusters] == [["cnp (max, FCL) + DA", "cnp (max) + DA"]]
     text = markdown_table(clusters[0]).splitlines()
     assert text[0] == "| Method | n | ARI ↑ | DBI ↓ |"
-    assert text[2] == "| cnp (max) + DA | 2 | 0.250 ± 0.071 | 1.00 ± 0.00 |"
-    assert text[3] == "| cnp (max, FCL) + DA | 1 | **0.900** | **0.50** |"
+    assert text[2] == "| cnp (max, FCL) + DA | 1 | 0.90 | 0.50 |"
+    assert text[3] == "| cnp (max) + DA | 2 | 0.25 ± 0.07 | 1.00 ± 0.00 |"
 
 
 def test_curves_average_seeds_per_point_and_render_as_a_table_and_a_plot():

@@ -4,6 +4,7 @@ import csv
 import html.parser
 import io
 import os
+import re
 
 import pytest
 
@@ -29,8 +30,9 @@ def test_readme_headings_tables_and_footers(tmp_path):
     assert readme.index("## distractor · small") < readme.index("## distractor · tiny")
     assert f"fingerprint `{FINGERPRINT[:12]}` · recipe distractor v2 · headline PSNR (dB)" in readme
     assert "[CSV](distractor-tiny.csv)" in readme
-    assert ("| context-mean | 3 | 53.00 ± 3.61 | **12.00 ± 2.00** | **42.00 ± 2.65** | **24.00 ± 4.00** |"
-            in readme)
+    assert ("| context-mean (floor) | 3 | 53 ± 4 | 12 ± 2 | 42 ± 3 | 24 ± 4 | — | self-reported | f9bb232 | "
+            f"`{FINGERPRINT[:12]}` | — |" in readme)
+    assert "[distractor · tiny](#distractor--tiny)" in readme  # the navigation
     assert "4 records from 2 methods; seeds 0, 1, 2." in readme
     assert "2 records from 1 method; seeds 0, 1." in readme
     assert readme.endswith("6 records in 2 tables.\n")
@@ -71,15 +73,18 @@ def test_every_string_is_escaped_in_html_and_markdown(tmp_path):
     records = [make_record(evil, metric_info=info, variant='"><img src=x>'), make_record(metric_info=info)]
     write_report(records, tmp_path)
     page = (tmp_path / "index.html").read_text()
-    assert "<script>" not in page and "<b>ADD" not in page and "<img" not in page
+    assert page.count("<script>") == 1  # the page's own sorting script, nothing from a record
+    assert evil not in page and "<b>ADD" not in page and "<img" not in page
     assert "&lt;script&gt;alert(&#x27;x&#x27;)&lt;/script&gt;" in page
     assert "&lt;b&gt;ADD&lt;/b&gt; &amp; co" in page
     parser = _Text()
     parser.feed(page)
-    assert not {"script", "b", "img"} & set(parser.tags)
+    assert parser.tags.count("script") == 1 and not {"b", "img"} & set(parser.tags)
     assert evil in "".join(parser.text)  # shown as text, exactly
     readme = (tmp_path / "README.md").read_text()
-    assert "<script>" not in readme and "&lt;script&gt;" in readme
+    prose = re.sub(r"(`+) .*? \1|`[^`]*`", "", readme)  # code spans show their text as it is
+    assert re.search(r"(?<!\\)<", prose) is None  # every other < is escaped: no HTML tag reaches a renderer
+    assert r"\<script>alert('x')\</script>" in readme
     rows = list(csv.DictReader(io.StringIO((tmp_path / "distractor-tiny.csv").read_text())))
     assert evil in {r["method"] for r in rows}  # the CSV is data: the raw name
 
@@ -126,7 +131,8 @@ def test_a_table_tested_on_another_dataset_is_written_under_a_safe_name(tmp_path
     assert sorted(os.path.basename(p) for p in written) == [
         "README.md", "distractor-on-other-tiny.csv", "distractor-tiny.csv", "index.html"]
     readme = (tmp_path / "README.md").read_text()
-    assert "## distractor-&gt;other · tiny" in readme and "(distractor-on-other-tiny.csv)" in readme
+    assert "## distractor->other · tiny" in readme and "(distractor-on-other-tiny.csv)" in readme
+    assert "--eval-dataset other" in readme
     assert "test fingerprint `eeeeeeeeeeee`" in readme and readme.count("test fingerprint") == 1
 
 
@@ -137,3 +143,34 @@ def test_a_table_scored_on_several_draws_says_how_many(tmp_path):
     assert "headline PSNR (dB) · test draws per task 10 · [CSV](distractor-tiny.csv)" in readme
     assert readme.count("test draws per task") == 1  # the one-draw table says nothing
     assert "test draws per task 10" in (tmp_path / "index.html").read_text()
+
+
+def test_rows_link_their_records_and_give_the_command_that_makes_them(tmp_path):
+    records = [make_record("cnp", seed=s, label="cnp (max) + DA", ic=60.0 + s) for s in range(2)]
+    links = [f"results/cnp,aggregator=max+da--distractor-tiny--seed-{s}.json" for s in range(2)]
+    write_report(records + [make_record()], tmp_path, [*links, None])
+    readme = (tmp_path / "README.md").read_text()
+    assert f"[0]({links[0]}) [1]({links[1]})" in readme
+    command = ("mvbench run --method cnp --dataset distractor --preset tiny --seeds 0,1 "
+               "--hparam aggregator=max --da")
+    assert f"- cnp (max) + DA: `{command}`" in readme
+    assert "context-mean (floor): `mvbench run --method context-mean" in readme  # no file: no variant
+    page = (tmp_path / "index.html").read_text()
+    assert f'<a href="{links[1]}">seed 1</a>' in page and f"<code>{command}</code>" in page
+
+
+def test_a_row_with_a_thesis_number_shows_it_with_its_source(tmp_path):
+    records = [make_record("cnp", seed=s, label="cnp (max) + DA") for s in range(2)]
+    write_report(records, tmp_path)
+    readme = (tmp_path / "README.md").read_text()
+    assert "| 2.45 / 3.75 | self-reported |" in readme  # Table 3.1, DA, Max
+    assert "Thesis: cnp (max) + DA: Table 3.1, DA, Max; pixel error." in readme
+
+
+def test_submissions_are_marked_re_scored(tmp_path):
+    submitted = {"file": "p.jsonl", "format": "mvsuite-predictions-jsonl", "sha256": "a" * 64}
+    write_report([make_record("mine", submission=submitted), make_record()], tmp_path)
+    readme = (tmp_path / "README.md").read_text()
+    assert "| mine | 1 |" in readme and "| re-scored |" in readme and "| self-reported |" in readme
+    command = "mvbench submit p.jsonl --dataset distractor --preset tiny --method mine --label mine --seed 0"
+    assert f"`{command}`" in readme

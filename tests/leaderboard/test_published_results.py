@@ -24,7 +24,9 @@ def test_published_records_read_and_write_back_the_same_bytes():
 
 
 def test_the_committed_tables_are_what_the_published_records_give(tmp_path):
-    for path in write_report([record for _, record in _published()], tmp_path):
+    published = _published()
+    links = [f"results/{Path(path).name}" for path, _ in published]  # as `mvbench report --out leaderboard`
+    for path in write_report([record for _, record in published], tmp_path, links):
         name = Path(path).name
         assert Path(path).read_bytes() == (BOARD / name).read_bytes(), name
 

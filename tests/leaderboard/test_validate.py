@@ -190,3 +190,14 @@ def test_an_adjusted_index_slightly_below_zero_is_a_possible_value():
 def test_psnr_of_identical_images_is_infinite_and_cannot_be_averaged_into_a_table():
     record = make_record(ic=float("inf"))  # the factory's headline is PSNR
     assert judge(record)[1] == [("r0.json", "non-finite metric test_ic.psnr = inf")]
+
+
+def test_a_submission_of_any_method_is_accepted_beside_the_run_it_re_scores():
+    submitted = {"file": "p.jsonl", "format": "mvsuite-predictions-jsonl", "sha256": "a" * 64}
+    run = make_record("cnp")
+    resubmitted = make_record("cnp", method_version="submission", submission=submitted)  # same seed, label
+    mine = make_record("my-method", method_version="submission", submission=submitted)
+    accepted, rejected = validate([("a.json", run), ("b.json", resubmitted), ("c.json", mine),
+                                   ("d.json", make_record("my-method"))], KNOWN, PINNED)
+    assert accepted == [run, resubmitted, mine]
+    assert rejected == [("d.json", "unknown method 'my-method'")]  # a run's method must be registered
