@@ -11,7 +11,8 @@ Choices the thesis leaves open:
 
 - The bottle lies on its side at a random yaw, within 2 cm of the table centre (a top-down
   parallel-jaw grasp then closes across it, where the filling matters).
-- 5% of each training shape held out, as for Letters; 30 trials per variant, as for Letters.
+- 5% of each training shape held out at `paper`, as for Letters; 25% at `small` (2 of 8 variants,
+  so that val_ic is not empty); 30 trials per variant, as for Letters.
 """
 
 from __future__ import annotations
@@ -28,19 +29,24 @@ class BottlesConfig(GraspConfig):
                                          "bottle_8")
     test_categories: tuple[str, ...] = ("bottle_2", "bottle_6")
     objects_per_category: int = field(default=8, metadata={"help": "variants per shape (paper: 84)"})
+    # 5% of 8 variants is one, all of it test_ic: 25% gives each training shape one val_ic variant
+    held_out: float = field(default=0.25, metadata={
+        "help": "fraction of each training shape's variants held out (half val_ic, half test_ic; "
+                "paper: 0.05)",
+        "min": 0.0, "below": 1.0})
 
     CATEGORIES = bottles.CATEGORIES
     PRESETS = {
         "tiny": {"train_categories": ("bottle_1", "bottle_3"), "test_categories": ("bottle_2",),
-                 "objects_per_category": 2, "trials": 3, "objects_per_shard": 2},
+                 "objects_per_category": 3, "held_out": 0.5, "trials": 4, "objects_per_shard": 2},
         "small": {},
-        "paper": {"objects_per_category": 84},
+        "paper": {"objects_per_category": 84, "held_out": 0.05},
     }
 
 
 class Bottles(GraspRecipe):
     name = "bottles"
-    version = "1.0.0"
+    version = "1.1.0"
     description = "Grasp trials on MJCF bottles with a denser, grippier filled region (mujoco, 32x32 depth)"
     Config = BottlesConfig
 

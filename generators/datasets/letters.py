@@ -33,8 +33,10 @@ class LettersConfig(GraspConfig):
 
     CATEGORIES = letters.CATEGORIES
     PRESETS = {
-        "tiny": {"train_categories": ("I", "L"), "test_categories": ("S",), "objects_per_category": 2,
-                 "trials": 3, "objects_per_shard": 2},
+        # 3 objects of each training letter, one each in train, val_ic and test_ic (the benchmark
+        # selects on val_ic); 4 trials give a context of up to 3 grasps
+        "tiny": {"train_categories": ("I", "L"), "test_categories": ("S",), "objects_per_category": 3,
+                 "held_out": 0.5, "trials": 4, "objects_per_shard": 2},
         "small": {},
         "paper": {"objects_per_category": 210},
     }
@@ -42,7 +44,7 @@ class LettersConfig(GraspConfig):
 
 class Letters(GraspRecipe):
     name = "letters"
-    version = "1.0.0"
+    version = "1.1.0"
     description = "Grasp trials on URDF letters with per-cube mass and friction (pybullet, 32x32 depth)"
     Config = LettersConfig
 

@@ -64,6 +64,11 @@ class GraspRecipe(Recipe):
     def simulator(self, obj, pose: tuple[float, float, float], finger_force: float):
         raise NotImplementedError
 
+    def dirname(self, config: GraspConfig, preset: str) -> str:
+        """``<name>-<preset>``, ``<name>-homogeneous-<preset>`` for the homogeneous twin, so that the
+        two variants of one preset never share a folder."""
+        return "-".join([self.name, *(["homogeneous"] if config.homogeneous else []), preset])
+
     def info(self, dataset) -> list[str]:
         lines = ["", "grasp positive rate per category (all trials; per object: mean ± std, range)"]
         for cat, r in positive_rates(dataset).items():

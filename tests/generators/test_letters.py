@@ -98,8 +98,8 @@ def test_a_shard_is_a_pure_function_of_its_spec(made):
     recipe = Letters()
     spec = next(s for s in number_shards(recipe.plan(config)) if s.split == "test_cc")
     rows = list(recipe.make_shard(config, spec, shard_rng(0, spec.index)))
-    stored = list(ds.iter_rows("test_cc"))
-    assert [r["success"] for r in rows] == [r["success"] for r in stored]
+    stored = list(ds.iter_rows("test_cc"))[:len(rows)]  # the split's first shard
+    assert len(rows) == spec.num_rows and [r["success"] for r in rows] == [r["success"] for r in stored]
     np.testing.assert_array_equal(rows[0]["depth"], stored[0]["depth"])
 
 

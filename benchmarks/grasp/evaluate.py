@@ -1,0 +1,30 @@
+"""The grasp error rate (thesis Eq. 7.3) of a method on a split, against the context size K.
+
+Every K is scored on the same targets of the same fixed draws (`episodes.eval_batches`); a method
+scores all sizes of a batch at once (`Method.predict_context_sizes`: ConDex encodes every grasp
+once). The rate at K is over every target grasp of every object of the split.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import torch
+
+from baselines.api import Method
+from benchmarks.grasp.episodes import GraspIndex, eval_batches
+from benchmarks.metrics.grasping import grasp_error_rate
+
+
+def error_rates(method: Method, index: GraspIndex, sizes: list[int], largest: int, tasks_per_batch: int,
+                device: str) -> list[float]:
+    """The grasp error rate at each K of ``sizes`` (each at most ``largest``)."""
+    scores: dict[int, list[np.ndarray]] = {k: [] for k in sizes}
+    outcomes: list[np.ndarray] = []
+    with torch.no_grad():
+        for batch in eval_batches(index, largest, tasks_per_batch):
+            batch = batch.to(device)
+            for k, q in zip(sizes, method.predict_context_sizes(batch, sizes), strict=True):
+                scores[k].append(q.reshape(-1).cpu().numpy())
+            outcomes.append(batch.target_y.reshape(-1).cpu().numpy())
+    truth = np.concatenate(outcomes)
+    return [grasp_error_rate(np.concatenate(scores[k]), truth) for k in sizes]
