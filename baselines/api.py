@@ -12,8 +12,10 @@ Precision (``PRECISIONS``): a method built with ``precision="bf16"`` runs its fo
 optimiser state float32) and computes what needs float32 (losses, decoding, geometry) in functions
 marked `float32`; with ``"fp32"`` both are no-ops, so fp32 results do not depend on them.
 
-Batch types, one per task kind: `Batch` (image regression: images and label vectors) and
-`PoseBatch` (6D pose: RGB-D images as seed points with keypoint offsets).
+Batch types, one per task kind: `Batch` (image regression: images and label vectors),
+`PoseBatch` (6D pose: RGB-D images as seed points with keypoint offsets), `GraspBatch`
+(grasping: depth crops, grasp depths and binary outcomes) and `DiscoveryBatch` (object discovery:
+images alone; its methods predict a `DiscoveryPrediction`).
 """
 
 from __future__ import annotations
@@ -115,6 +117,49 @@ class PoseBatch:
 
     def to(self, device: torch.device | str) -> PoseBatch:
         return PoseBatch(**{f.name: getattr(self, f.name).to(device) for f in fields(self)})
+
+
+@dataclass
+class GraspBatch:
+    """B objects, each with K labelled context grasps and T target grasps (the grasp kind)."""
+
+    context_depth: Tensor  # (B, K, 1, 32, 32) float32: the GQ-CNN crop, camera z in metres
+    context_z: Tensor  # (B, K, 1) float32: the grasp's fingertip depth, camera z in metres
+    context_y: Tensor  # (B, K, 1) float32 in {0, 1}: the trial's outcome
+    target_depth: Tensor  # (B, T, 1, 32, 32)
+    target_z: Tensor  # (B, T, 1)
+    target_y: Tensor  # (B, T, 1) ground truth (training and scoring only)
+
+    def to(self, device: torch.device | str) -> GraspBatch:
+        return GraspBatch(**{f.name: getattr(self, f.name).to(device) for f in fields(self)})
+
+    def with_context(self, k: int) -> GraspBatch:
+        """The same targets with the first ``k`` context grasps."""
+        return GraspBatch(self.context_depth[:, :k], self.context_z[:, :k], self.context_y[:, :k],
+                          self.target_depth, self.target_z, self.target_y)
+
+
+@dataclass
+class DiscoveryBatch:
+    """B images for object discovery (the discovery kind): no labels, only pixels. ``slots`` and
+    ``iterations`` ask for another slot count or number of refinement iterations than training's
+    (test time: clevr6 -> clevr10, thesis Table 6.2); None keeps the method's own."""
+
+    images: Tensor  # (B, 3, H, W) float32 in [0, 1]
+    slots: int | None = None
+    iterations: int | None = None
+
+    def to(self, device: torch.device | str) -> DiscoveryBatch:
+        return DiscoveryBatch(self.images.to(device), self.slots, self.iterations)
+
+
+@dataclass
+class DiscoveryPrediction:
+    """What a discovery method's ``predict`` returns: the reconstruction and the slots' masks."""
+
+    reconstruction: Tensor  # (B, 3, H, W) float32
+    masks: Tensor  # (B, S, H, W) float32, summing to 1 over S; a slot past an image's count is all 0
+    slots: Tensor  # (B,) int64: the slots each image used (mean-shift's vary)
 
 
 @dataclass(frozen=True)

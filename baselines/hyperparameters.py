@@ -24,6 +24,7 @@ class Rule:
     above: bool = False  # ``low`` itself is not allowed (a learning rate > 0)
     choices: tuple[Any, ...] = ()  # the allowed values of a string (or the extra values of a number)
     kind: type | None = None  # the type where the default is None
+    note: str = ""  # why some values are not among the choices, said when one is given
 
     def describe(self) -> str:
         parts = []
@@ -63,8 +64,9 @@ def check_value(name: str, value: Any, default: Any, rule: Rule | None) -> None:
         raise ValueError(f"hyperparameter {name} takes {_type_name(expected())}{extra}, got {value!r}")
     if isinstance(value, str):
         if rule.choices and value not in rule.choices:
+            why = f" ({rule.note})" if rule.note else ""
             raise ValueError(f"hyperparameter {name} takes one of {', '.join(map(repr, rule.choices))}, "
-                             f"got {value!r}")
+                             f"got {value!r}{why}")
         return
     if isinstance(value, float) and not math.isfinite(value):
         raise ValueError(f"hyperparameter {name} takes a finite number, got {value!r}")

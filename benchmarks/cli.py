@@ -7,6 +7,7 @@ from __future__ import annotations
 
 import argparse
 import datetime
+import os
 import sys
 
 from benchmarks.environment import machine
@@ -54,7 +55,22 @@ def cmd_list(args: argparse.Namespace) -> int:
         d = DATASETS.get(name)
         pinned = ", ".join(f"{p} {f[:12]}" for p, f in d.fingerprints.items()) or "none pinned"
         print(f"  {name}: recipe {d.recipe}, headline {d.headline}, metrics {', '.join(d.metrics)}; {pinned}")
+    _print_variants(METHODS)
     return 0
+
+
+def _print_variants(methods) -> None:
+    """The methods' variants (e.g. the slot inits), as a method x value matrix per hyperparameter."""
+    for key in sorted({k for m in methods.names() for k in methods.get(m).variants}):
+        names = [m for m in methods.names() if key in methods.get(m).variants]
+        widest = sorted(names, key=lambda m: -len(methods.get(m).variants[key]))  # its order first
+        values = list(dict.fromkeys(v for m in widest for v in methods.get(m).variants[key]))
+        width = max(len(m) for m in names)
+        print(f"\n--hparam {key}=")
+        print(f"{'method':<{width}}  " + "  ".join(values))
+        for m in names:
+            marks = [("x" if v in methods.get(m).variants[key] else "-").center(len(v)) for v in values]
+            print(f"{m:<{width}}  " + "  ".join(marks))
 
 
 def _seeds(text: str) -> list[int]:
@@ -102,7 +118,7 @@ def cmd_run(args: argparse.Namespace) -> int:
     configs = [
         RunConfig(args.method, dataset, args.preset, seed, args.steps, args.eval_every, args.device,
                   args.workers, args.out, hparams, **flags, eval_dataset=args.eval_dataset,
-                  threads=args.threads, precision=args.precision)
+                  threads=args.threads, precision=args.precision, save_predictions=args.save_predictions)
         for dataset in datasets
         for seed in seeds
     ]
@@ -143,17 +159,42 @@ def cmd_report(args: argparse.Namespace) -> int:
     from leaderboard.validate import validate
 
     pinned = pinned_fingerprints()
-    accepted, rejected = validate(load_records(_record_files(args.runs)), set(METHODS.names()), pinned)
+    loaded = load_records(_record_files(args.runs))
+    accepted, rejected = validate(loaded, set(METHODS.names()), pinned)
     for path, reason in rejected:
         print(f"rejected {path}: {reason}", file=sys.stderr)
     if not accepted:
         raise UsageError(f"all {len(rejected)} records were rejected; no tables written")
+    # the pages link each record's file, relative to where they are written
+    paths = {id(record): path for path, record in loaded}
+    links = [os.path.relpath(paths[id(r)], args.out).replace(os.sep, "/") for r in accepted]
     try:
-        written = write_report(accepted, args.out)
+        written = write_report(accepted, args.out, links)
     except (OSError, ValueError) as exc:
         raise UsageError(f"cannot write the report to {args.out}: {exc}") from exc
     print(f"{len(accepted)} records accepted, {len(rejected)} rejected; wrote {', '.join(written)}")
     return 1 if rejected and args.strict else 0
+
+
+def cmd_submit(args: argparse.Namespace) -> int:
+    from benchmarks.submission.record import submit
+
+    out = args.out or f"submissions/{args.method}--{args.dataset}-{args.preset}--seed-{args.seed}.json"
+    path = submit(args.predictions, args.dataset, args.preset, out, args.method, args.label, args.seed,
+                  args.fingerprint, log=lambda m: print(m, file=sys.stderr))
+    print(f"wrote {path}")
+    return 0
+
+
+def cmd_sweep(args: argparse.Namespace) -> int:
+    from pathlib import Path
+
+    from benchmarks.sweep.command import sweep
+
+    def report(board: Path) -> None:
+        cmd_report(argparse.Namespace(runs=[str(board / "results")], out=str(board), strict=False))
+
+    return sweep(args, report)
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -194,6 +235,9 @@ def build_parser() -> argparse.ArgumentParser:
                         "steps/250 steps")
     p.add_argument("--resume", action="store_true",
                    help="continue from the last checkpoint (a finished run is left as it is)")
+    p.add_argument("--save-predictions", action="store_true",
+                   help="also write the test splits' predictions beside the record, in the submission "
+                        "format of the kind (seed-N.predictions.jsonl or .csv: docs/submit.md)")
     p.add_argument("--quiet", action="store_true")
     p.set_defaults(func=cmd_run)
 
@@ -202,6 +246,33 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--out", default="leaderboard", help="folder for README.md, CSVs, SVG plots, index.html")
     p.add_argument("--strict", action="store_true", help="exit 1 if any record was rejected")
     p.set_defaults(func=cmd_report)
+    p = sub.add_parser("submit", help="score a predictions file on the pinned test splits, write a record")
+    p.add_argument("predictions", help="a BOP results CSV (pose) or a JSON Lines file (docs/submit.md)")
+    p.add_argument("--dataset", required=True, help="the benchmark dataset the predictions are for")
+    p.add_argument("--preset", default="tiny", choices=("tiny", "small", "paper"))
+    p.add_argument("--method", default="submission", help="the record's method name (default: submission)")
+    p.add_argument("--label", help="the table row's name (default: the method)")
+    p.add_argument("--seed", type=int, default=0, help="the training seed behind them (default: 0)")
+    p.add_argument("--fingerprint", help="the fingerprint of the data the predictions were made on (at "
+                   "least 12 characters; required for a BOP CSV, which names no data)")
+    p.add_argument("--out", help="the record file to write (default: submissions/<method>--<dataset>-"
+                   "<preset>--seed-<n>.json)")
+    p.set_defaults(func=cmd_submit)
+
+    p = sub.add_parser("sweep", help="a grid of runs from a spec file (benchmarks/sweeps/*.toml), resumable")
+    p.add_argument("spec", help="the sweep spec, e.g. benchmarks/sweeps/chapter3.toml")
+    p.add_argument("--executor", default="local", choices=("local", "ray"),
+                   help="local worker processes, or one Ray task per run (default: local)")
+    p.add_argument("--address", help="the Ray cluster (HOST:PORT, ray://HOST:PORT or auto; default: a "
+                   "local one)")
+    p.add_argument("--jobs", type=int, help="runs at once (default: the spec's jobs; ray: as its CPUs allow)")
+    p.add_argument("--threads", type=int, help="torch CPU threads of every run (default: the spec's)")
+    p.add_argument("--only", action="append", metavar="PATTERN",
+                   help="only the runs matching this glob (repeatable), e.g. '*/shapenet1d-small/*'")
+    p.add_argument("--dry-run", action="store_true",
+                   help="print the runs, what is done and the estimated cost; run nothing")
+    p.set_defaults(func=cmd_sweep)
+
     p = sub.add_parser("perf", help="run the performance suite and print a PERF.md table")
     p.add_argument("--case", action="append", help="only this case (repeatable)")
     p.add_argument("--quick", action="store_true", help="smaller sizes, for a smoke run")

@@ -55,6 +55,8 @@ class MethodEntry:
     steps: int = 1000  # default training steps
     preset_steps: dict[str, int] = field(default_factory=dict)  # preset -> steps, where not `steps`
     default_datasets: tuple[str, ...] = ()  # what `mvbench run` trains on without --dataset (empty: all)
+    # hyperparameter -> the values `mvbench list` shows as the method's variants (the slot inits)
+    variants: dict[str, tuple[str, ...]] = field(default_factory=dict)
 
 
 DATASETS: Registry[BenchmarkDataset] = Registry("benchmark dataset")
@@ -96,14 +98,13 @@ DATASETS.register("pascal1d", BenchmarkDataset(
 # iteration; 4 here, for a CPU (see benchmarks/PERF.md).
 POSE_METRICS = ("add", "add_s", "add_or_add_s", "add_acc_0.1", "add_s_acc_0.1", "add_or_add_s_acc_0.1",
                 "kp_l1")
-_MCMS_TINY = {"occlusion": "337bde793157a9137f728c8e0c32851e20d145bb1952ec052fd6b4f7a95837c0",
-              "pbr": "bf366556963b98380db3973e293ef1d68bb183fddc25a13c57a3b76f93b91e74",
-              "toy": "ea62160775925cd04b539e4fc1a06e91886dcf0074b696d888957af31ec2eaf2"}
-# The data of the published chapter-4 records (leaderboard/results), made by an earlier MCMS version
-# on an Intel Xeon: today's code cannot make these bytes again. The pins move when the 21 runs are
-# made again on today's data (scripts/reproduce_chapter4.sh: about 3 hours on a 2-core EPYC VM).
-_MCMS_SMALL = {"occlusion": {"small": "ad51b20e32502c2cf0838ed25fc75e1d926869a74e2371d0a1998812cbf6cba9"},
-               "pbr": {"small": "1295df255f8435b876535040deb48554d1136dd43d279853c98bb252637580ec"}}
+_MCMS_TINY = {"occlusion": "d89f45d22ac08bfb10c75b8f0040e2e840097d9eebf78c6f13b77a4c1c205684",
+              "pbr": "e7c6037bd49ec118644332746bce8bb3b9c4327bb24aaa62d8080d357e2b1643",
+              "toy": "5d34b5f204d390137606056809b6546fad4063de1fa74c43b43b6d7a74c84a7d"}
+# MCMS 3.0.0 small, as `mvgen make mcms --occlusion 0.2 --preset small` (and --variant pbr) make it
+# on a fresh clone (generators/portable.py keeps the bytes the same across CPUs).
+_MCMS_SMALL = {"occlusion": {"small": "93d4c6a1eaa819f479b345f7f68eaa9bedac5af36c9a94493dd76db7d6896614"},
+               "pbr": {"small": "18cedfec581cc3e63b5df84450e7a8e28f80a8872dbafa546981ad7305ca2c8e"}}
 for _variant, _config in (("occlusion", {"occlusion": 0.2}), ("pbr", {"variant": "pbr"}),
                           ("toy", {"variant": "toy"})):
     DATASETS.register(f"mcms-{_variant}", BenchmarkDataset(
@@ -139,18 +140,103 @@ METHODS.register("maml", MethodEntry(
 
 POSE = ("mcms-occlusion", "mcms-pbr", "mcms-toy")
 # On a CPU the three pose methods share 64-wide layers (the thesis' Table 4.7 has 128: --hparam
-# hidden=128), so that they differ in the decoder only. Steps: tiny is a quick look (the demo), small
-# is what the published chapter-4 records ran (5-8 minutes with two runs sharing 2 cores, the
-# best checkpoints at steps 500-1,000 of 1,000: benchmarks/PERF.md, leaderboard/chapter4.md).
+# hidden=128), so that they differ in the decoder only. Steps: tiny is a quick look (the demo); small
+# is what the chapter-4 records ran (19-28 minutes of training in bfloat16 with two runs sharing 2
+# cores, about 1.5x that in fp32; GAML's validation still rising at step 8,000: benchmarks/PERF.md,
+# leaderboard/chapter4.md). The earlier 1,000 steps left every method at its floor.
 _POSE_DEFAULTS = {"hidden": 64}
 _POSE_SMOKE = {"hidden": 16, "feature_dim": 8, "width": 4, "point_width": 8, "kp_points": 8}
-_POSE_STEPS = {"tiny": 60, "small": 1000}
+_POSE_STEPS = {"tiny": 60, "small": 8000}
 for _name, _ref, _extra in (("gaml", "baselines.gaml.method:GAML", {}),
                             ("vanilla-ml", "baselines.gaml.method:GAML", {"decoder": "vanilla-ml"}),
                             ("ffb6d-lite", "baselines.gaml.method:FFB6DLite", {})):
     METHODS.register(_name, MethodEntry(
         _name, _ref, datasets=POSE, defaults=dict.fromkeys(POSE, {**_POSE_DEFAULTS, **_extra}),
         smoke=_POSE_SMOKE, steps=20_000, preset_steps=_POSE_STEPS, default_datasets=POSE[:1]))
+
+
+# The grasping benchmarks (chapter 7, benchmarks/grasp): a task is one object, a sample one grasp
+# trial; a training batch has 0-15 context grasps (the thesis' range) and 15 targets of 10 objects;
+# the headline is the error rate at 10 context grasps, the record holds it against K = 0 ... 20 and
+# the closed-loop accuracies. The homogeneous twins (uniform density and friction, same objects and
+# splits) train `dexnet-homogeneous`, the thesis' pretrained DexNet: `mvbench run --method
+# dexnet-homogeneous --dataset letters-homogeneous --eval-dataset letters` tests it on the
+# heterogeneous objects.
+GRASP_METRICS = ("grasp_error_rate", "grasp_accuracy", "grasp_accuracy_accumulated")
+_GRASP_TINY = {"letters": "2aa5b6e49fcd9beb3b1842f1a6161ac2263f8ba159aa3457b7900374aade3741",
+               "bottles": "d0596b2132d7fa88a20c99aa5a8ce15fa80e2728b449a67922e83b46b6abe804",
+               "letters-homogeneous": "5b72fce6086f0a1f19c88ac054ea1c0ea541c074a503e37f874aed6dbcad380b",
+               "bottles-homogeneous": "7340ce407279961b007acf205fc6e2d7e94657aed9bcdd9e70a9712e4fe6e060"}
+# small, made here (2-core EPYC, shared, 2 workers): letters 76 s (6,300 trials), bottles 21 s (1,920);
+# the homogeneous twins 403 s and 85 s at load 6-12
+_GRASP_SMALL = {"letters": "64523d2e4f82422f0a84c691f99eab1ab56c8673d1a60316c7962db0f967df83",
+                "bottles": "57b31299917a7b13ad25abdc6725d9b22649a602fd456fabec8caa061a11837c",
+                "letters-homogeneous": "98f663d68846214d0ee855131aa940b14b5cd032860d13b2c359b2b0e4b7a22b",
+                "bottles-homogeneous": "854a0b8cb11c0eb84dba011cc727701790049e5dec6067b30842c858e53fea50"}
+for _recipe in ("letters", "bottles"):
+    for _name, _config in ((_recipe, {}), (f"{_recipe}-homogeneous", {"homogeneous": True})):
+        DATASETS.register(_name, BenchmarkDataset(
+            _name, _recipe, inputs=("depth",), label="success", label_kind="binary", metrics=GRASP_METRICS,
+            headline="grasp_error_rate", config=_config, kind="grasp", context_range=(0, 15), eval_context=10,
+            targets=15, tasks_per_batch=10,
+            fingerprints={"tiny": _GRASP_TINY[_name], "small": _GRASP_SMALL[_name]}))
+GRASP = ("letters", "bottles")
+_GRASP_SMOKE = {"width": 4, "hidden": 16}
+_GRASP_STEPS = {"tiny": 20}
+for _name, _ref, _datasets, _smoke in (
+        ("dexnet", "baselines.grasp.dexnet:DexNet", GRASP, _GRASP_SMOKE),
+        ("dexnet-homogeneous", "baselines.grasp.dexnet:DexNet",
+         ("letters-homogeneous", "bottles-homogeneous"), _GRASP_SMOKE),
+        ("igml", "baselines.grasp.igml:IGML", GRASP, _GRASP_SMOKE),
+        ("condex", "baselines.grasp.condex:ConDex", GRASP, {**_GRASP_SMOKE, "dim": 16})):
+    # IGML's second-order step costs about 3x ConDex's (benchmarks/PERF.md, "Grasping methods")
+    METHODS.register(_name, MethodEntry(
+        _name, _ref, datasets=_datasets, smoke=_smoke, steps=2000,
+        preset_steps={**_GRASP_STEPS, "small": 1000} if _name == "igml" else _GRASP_STEPS))
+METHODS.register("random", MethodEntry("random", "baselines.grasp.random_grasp:RandomGrasp", datasets=GRASP,
+                                       steps=1))
+
+
+# The object-discovery benchmarks (chapter 6, benchmarks/discovery): unsupervised training on the
+# train images, scored against the label maps. K slots: 5 on dsprites (at most 4 sprites, as the
+# thesis' Multi-dSprites) and chairs (4 chairs), 7 on clevr6; clevr10 (3-10 objects, K = 11) is a test
+# set only, for models trained on clevr6 (`--eval-dataset clevr10`). clevr and chairs are stored at
+# 128 px and fed at 64 on a CPU (input_size).
+DISCOVERY_METRICS = ("fg_ari", "ari", "psnr", "ssim", "slots")
+_DISCOVERY = {  # name -> (recipe, config, options)
+    "dsprites": ("dsprites", {"max_sprites": 4}, {"slots": 5}),
+    "clevr6": ("clevr", {"max_objects": 6}, {"slots": 7, "input_size": 64}),
+    "chairs": ("chairs", {}, {"slots": 5, "input_size": 64}),
+    "clevr10": ("clevr", {"max_objects": 10, "train_images": 0, "val_images": 0},
+                {"slots": 11, "input_size": 64, "test_only": True}),
+}
+_DISCOVERY_TINY = {"dsprites": "b774d451665eb0fd5de3b3913d8bfb2503d02b5b42d818587833fad963c90009",
+                   "clevr6": "154ea893e1976f49142219fc3c407fe2bf5353eee69fd8701d918399583abd83",
+                   "chairs": "ee6c0d7d3514e5e0c72a7aa2f6f63d1d48bff9a7856ed0da1f4771bbc1cd77ab",
+                   "clevr10": "95172d229d75ff473703b36c7f9b573f170386e10dc6bd3a8251d20164b23565"}
+# small, made here (2-core EPYC, shared): dsprites 9 s, clevr6 41 s, clevr10 32 s, chairs 102 s
+_DISCOVERY_SMALL = {"dsprites": "28983fed56d7b996a5f147ce503e959611f2a32a093f86519c1ecb167ff76437",
+                    "clevr6": "ec5f38fe64d540d83588460faafd6399c0bd7c42719e37679d378cb267ec34c8",
+                    "chairs": "f333ec6459e8048a43c2b8963ef7b6d866a80860d5ac39f43cc3ef698cc7f95b",
+                    "clevr10": "a14fa06db75fa0f8a7d361a2ac2395cb9b87aedb0ad7abed4ec6a3f41c7ac611"}
+for _name, (_recipe, _config, _options) in _DISCOVERY.items():
+    DATASETS.register(_name, BenchmarkDataset(
+        _name, _recipe, inputs=("image",), label="num_objects", label_kind="vector",
+        metrics=DISCOVERY_METRICS, headline="fg_ari", tiebreak="psnr", config=_config, kind="discovery",
+        options=_options, task_key=("scene",),
+        fingerprints={"tiny": _DISCOVERY_TINY[_name], "small": _DISCOVERY_SMALL[_name]}))
+DISCOVERY = ("dsprites", "clevr6", "chairs")  # the training sets
+_SLOT_SMOKE = {"width": 4, "hidden": 8, "dim": 8, "seeds": 4, "iterations": 2}
+for _name, _ref, _inits in (("slot-attention", "baselines.slots.slot_attention:SlotAttention",
+                             ("random", "kmeans", "kmeans-direct", "kmeans-shared", "pw", "meanshift",
+                              "meanshift-direct")),
+                            ("iodine", "baselines.slots.iodine:Iodine",
+                             ("random", "kmeans", "kmeans-shared", "pw", "meanshift"))):
+    METHODS.register(_name, MethodEntry(
+        _name, _ref, datasets=(), kinds=("discovery",), default_datasets=DISCOVERY,
+        smoke={**_SLOT_SMOKE, **({"latent": 4} if _name == "iodine" else {})}, steps=2000,
+        # small: about 20 minutes a run on the shared 2-core EPYC (benchmarks/PERF.md, "Object discovery")
+        preset_steps={"tiny": 20, "small": 250 if _name == "iodine" else 800}, variants={"init": _inits}))
 
 
 def methods_for(dataset: str) -> list[str]:

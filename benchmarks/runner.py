@@ -67,6 +67,7 @@ class RunConfig:
     eval_dataset: str | None = None  # test on another benchmark dataset's test splits (same kind)
     threads: int | None = None  # torch CPU threads; default: the task kind's (`Task.default_threads`)
     precision: str = "fp32"  # fp32 | bf16 | auto (bf16 where the device has it natively)
+    save_predictions: bool = False  # write the test splits' predictions as a submission (docs/submit.md)
 
     def flags(self) -> dict[str, bool]:
         return {f: bool(getattr(self, f)) for f in STUDY_FLAGS}
@@ -81,6 +82,9 @@ class RunConfig:
 
     def record_path(self) -> Path:
         return self.run_dir() / f"seed-{self.seed}.json"
+
+    def predictions_path(self, suffix: str) -> Path:
+        return self.run_dir() / f"seed-{self.seed}.predictions{suffix}"
 
     def checkpoint_dir(self) -> Path:
         return self.run_dir() / f"seed-{self.seed}.ckpt"
@@ -223,6 +227,14 @@ def prepare(cfg: RunConfig, resume: bool = False) -> Prepared:
     method_class = resolve(entry.ref)
     plan = task_class.plan(bench, cfg.flags(), steps, method_class.defaults, cfg.hparams)
     eval_bench = DATASETS.get(cfg.eval_dataset) if cfg.eval_dataset else None
+    if cfg.save_predictions:
+        from benchmarks.submission import FORMATS
+
+        if bench.kind not in FORMATS:
+            raise UsageError(f"--save-predictions: the {bench.kind} kind has no submission format yet")
+        if cfg.eval_dataset:
+            raise UsageError("--save-predictions with --eval-dataset is not supported (a submission is "
+                             "scored on its dataset's own test splits)")
     if eval_bench is not None and eval_bench.kind != bench.kind:
         raise UsageError(f"--eval-dataset {cfg.eval_dataset} is a {eval_bench.kind} dataset; a run on "
                          f"{cfg.dataset} evaluates on another {bench.kind} dataset")
@@ -358,6 +370,8 @@ def _run(prepared: Prepared, resume: bool, log, progress) -> Path:
                     scores = task.evaluate(method, "val_ic", device)
                     value = (scores[bench.headline], scores.get(bench.tiebreak) if bench.tiebreak else None)
                     state["validation"].append([state["step"], float(value[0])])
+                    if progress is not None:
+                        progress.validated(state["step"], float(value[0]))
                     if _better_checkpoint(value, (state["best_score"], state.get("best_tiebreak")),
                                           (higher, tie_higher)):
                         state["best_score"], state["best_tiebreak"] = value
@@ -380,6 +394,11 @@ def _run(prepared: Prepared, resume: bool, log, progress) -> Path:
     method.load_state_dict(torch.load(best, weights_only=True)["method"])
     eval_start = time.perf_counter()
     metrics = {s: task.evaluate(method, s, device) for s in task.eval_splits}
+    if cfg.save_predictions:  # before the record: a record made with the flag has its predictions
+        from benchmarks.submission import FORMATS
+
+        fmt = FORMATS.get(bench.kind)
+        fmt.write(task, dataset, cfg.predictions_path(fmt.suffix))
     extras, extra_info = task.analyses(method, device)
     if state["validation"]:
         steps_at, scores_at = zip(*state["validation"], strict=True)

@@ -100,6 +100,8 @@ class Task(Protocol):
 TASKS: Registry[type[Task]] = Registry("task kind")
 TASKS.register("regression", "benchmarks.regression.task:RegressionTask")
 TASKS.register("pose", "benchmarks.pose.task:PoseTask")
+TASKS.register("discovery", "benchmarks.discovery.task:DiscoveryTask")
+TASKS.register("grasp", "benchmarks.grasp.task:GraspTask")
 
 
 def options_of(task: type[Task], bench: BenchmarkDataset) -> Any:

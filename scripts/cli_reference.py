@@ -46,7 +46,7 @@ def reference() -> str:
             continue
         blocks.append((" ".join(["mvgen", *argv]), text))
     mvbench = mvbench_parser()
-    for argv in ([], ["run"], ["report"], ["sweep"], ["perf"]):
+    for argv in ([], ["run"], ["report"], ["submit"], ["sweep"], ["perf"]):
         blocks.append((" ".join(["mvbench", *argv]), _help(mvbench, argv)))
     body = "\n\n".join(f"### `{title}`\n\n```text\n{text}\n```" for title, text in blocks)
     return f"{START}\n{body}\n{END}"

@@ -18,7 +18,9 @@ echo "== info";                      $mvgen info "$mcms"
 echo "== verify";                    $mvgen verify "$mcms"
 echo "== preview";                   $mvgen preview "$mcms" --out "$dir/mcms-occlusion-tiny.png"
 echo "== export bop";                rm -rf "$dir/bop" && $mvgen export bop "$mcms" --out "$dir/bop" --quiet
-echo "== gaml";                      $mvbench run --method gaml --out "$dir/runs" --resume --quiet
+echo "== gaml (a smoke run: the tiny preset has 2 training objects per category and 60 steps, so its"
+echo "   numbers show the pipeline working end to end, not a result; see leaderboard/chapter4.md)"
+$mvbench run --method gaml --out "$dir/runs" --resume --quiet
 echo "== make distractor (tiny)";    $mvgen make distractor --preset tiny
 echo "== preview";                   $mvgen preview "$distractor" --out "$dir/distractor-tiny.png"
 echo "== baseline";                  $mvbench run --method context-mean --dataset distractor --preset tiny \

@@ -80,7 +80,8 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--eval-every", type=int, default=100)
     parser.add_argument("--seed", type=int, default=0)
     parser.add_argument("--threads", type=int, default=1)
-    parser.add_argument("--points", type=int, default=None, help="seed points per image (default: the registry's)")
+    parser.add_argument("--points", type=int, default=None,
+                        help="seed points per image (default: the registry's)")
     parser.add_argument("--hparam", action="append", metavar="KEY=VALUE")
     parser.add_argument("--json", default=None, help="write the curve here")
     args = parser.parse_args(argv)

@@ -14,7 +14,8 @@ degrees where a name says ``_deg`` (tables only; functions elsewhere use radians
   the keypoint-offset L1 error.
 - ``angles``: the thesis' azimuth error, cosine-sine and quaternion losses, quaternions.
 - ``positions``: pixel error. ``clustering``: ARI, fg-ARI and clustering indices.
-- ``images``: PSNR, SSIM. ``grasping``: grasp error rate and grasp accuracy.
+- ``images``: PSNR, SSIM. ``slots``: the slot count of discovery predictions.
+- ``grasping``: grasp error rate and grasp accuracy.
 """
 
 from __future__ import annotations
@@ -61,12 +62,15 @@ _TABLE: dict[str, str] = {
     "silhouette": "clustering:silhouette",
     "calinski_harabasz": "clustering:calinski_harabasz",
     "davies_bouldin": "clustering:davies_bouldin",
+    # object discovery: the slots a model used per image
+    "slots": "slots:slot_count",
     # images
     "psnr": "images:psnr",
     "ssim": "images:ssim",
     # grasping
     "grasp_error_rate": "grasping:grasp_error_rate",
     "grasp_accuracy": "grasping:grasp_accuracy",
+    "grasp_accuracy_accumulated": "grasping:grasp_accuracy",  # the closed loop with an accumulated context
 }
 
 # a KeyError here is a metric without a declared direction and range

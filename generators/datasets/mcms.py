@@ -36,9 +36,9 @@ Columns (N = 5 objects; entries past ``num_objects`` padded with -1 / NaN / ""):
   (metres), ``extents`` (bounding box, metres), ``symmetries``, ``R`` (N, 3, 3) and ``t`` (N, 3)
   object to camera, ``bbox_visib`` and ``bbox_obj`` (x, y, w, h of the modal mask and of the
   amodal mask on the large canvas, pixels; bop_toolkit's conventions: w = x_max - x_min over pixel
-  indices, and -1s for both boxes of an object with no visible pixel), ``px_count_visib`` / ``px_count_amodal`` /
-  ``px_count_all`` (modal, amodal inside the image, amodal on the canvas), ``occlusion``,
-  ``truncation``, ``visib_fract`` (BOP's: modal / canvas), ``keypoints_3d`` (N, 9, 3, object
+  indices, and -1s for both boxes of an object with no visible pixel), ``px_count_visib`` /
+  ``px_count_amodal`` / ``px_count_all`` (modal, amodal inside the image, amodal on the canvas),
+  ``occlusion``, ``truncation``, ``visib_fract`` (BOP's: modal / canvas), ``keypoints_3d`` (N, 9, 3, object
   frame) and ``keypoints_2d`` (N, 9, 2, pixels);
 - ``category`` and ``object`` of the queried object, ``scene`` (the physical scene: unique over
   the dataset, shard i's from i * 1,000,000), ``view``, ``num_objects``,
@@ -148,6 +148,8 @@ MIN_VISIBLE_PIXELS = 64  # the queried object must show at least this many pixel
 # at least this far outside each one, and no pixel of an object is nearer (bop_toolkit's renderers
 # clip at the near plane).
 CAMERA_CLEARANCE = 0.05
+# bop_toolkit's box conventions (misc.calc_2d_bbox, calc_gt_info.py), as the card states them
+BOX_CONVENTION = {"format": "x, y, w, h", "width": "x_max - x_min", "invisible": [-1, -1, -1, -1]}
 MESH_BYTES = 64 * 1024  # about the size of an object's PLY (40-75 KB in the tiny and small presets)
 
 
@@ -450,8 +452,7 @@ class MCMS(Recipe):
         which ``mvgen export bop`` does."""
         return {"K": {"pixel_centre": "integer", "opengl_principal_point_offset": 0.5},
                 "keypoints_2d": {"pixel_centre": "integer"},
-                "bbox_obj": {"format": "x, y, w, h", "width": "x_max - x_min", "invisible": [-1, -1, -1, -1]},
-                "bbox_visib": {"format": "x, y, w, h", "width": "x_max - x_min", "invisible": [-1, -1, -1, -1]},
+                "bbox_obj": dict(BOX_CONVENTION), "bbox_visib": dict(BOX_CONVENTION),
                 "camera_clearance_m": {"value": CAMERA_CLEARANCE}}
 
     def caption(self, row: Sample) -> str:

@@ -189,7 +189,8 @@ def _photograph(
     lo, hi = framing.occlusion
     shots = []
     for v in range(want):
-        search = CameraSearch(framing, rng, objects, radii, centre, v, sectors, azimuth0, K, 8.0 * half, vertices)
+        search = CameraSearch(framing, rng, objects, radii, centre, v, sectors, azimuth0, K, 8.0 * half,
+                              vertices)
         for tries in range(framing.camera_retries):
             cam = search.next()
             occ = None

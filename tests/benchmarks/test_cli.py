@@ -43,7 +43,7 @@ def test_run_then_report_builds_the_tables(tmp_path, monkeypatch, capsys):
     assert "2 records accepted, 1 rejected" in captured.out
     table = (board / "README.md").read_text()
     assert (
-        "| context-mean | 2 |" in table
+        "| context-mean (floor) | 2 |" in table
         and (board / "toy-tiny.csv").exists()
         and (board / "index.html").exists()
     )

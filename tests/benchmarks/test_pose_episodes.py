@@ -33,10 +33,11 @@ def test_points_offsets_and_labels_are_the_images_geometry(dataset):
         w = depth.shape[1]
         v, u = np.divmod(sample.pixels, w)  # stored size: the pixel grid is the image's
         np.testing.assert_allclose(sample.points[:, 2], depth[v, u], rtol=1e-6)
-        np.testing.assert_allclose(sample.points[:, 0], (u - K[0, 2]) * depth[v, u] / K[0, 0], rtol=1e-5, atol=1e-6)
+        np.testing.assert_allclose(sample.points[:, 0], (u - K[0, 2]) * depth[v, u] / K[0, 0],
+                                   rtol=1e-5, atol=1e-6)
         keypoints = stored["keypoints_3d"][0] @ stored["R"][0].T + stored["t"][0]
-        np.testing.assert_allclose(sample.offsets + sample.points[:, None], np.broadcast_to(keypoints, sample.offsets.shape),
-                                   atol=1e-5)
+        np.testing.assert_allclose(sample.offsets + sample.points[:, None],
+                                   np.broadcast_to(keypoints, sample.offsets.shape), atol=1e-5)
         assert np.array_equal(sample.seg == 1, stored["mask"][v, u] == 1)
 
 

@@ -151,10 +151,13 @@ def test_resume_refuses_a_record_or_checkpoint_made_with_other_hyperparameters(t
 
 def _pairs() -> list[tuple[str, str]]:
     """Every (method, dataset) pair, except that the MCMS variants beyond the first are run with one
-    pose method only (their data differs, the code path does not; each costs a generation)."""
+    pose method only (their data differs, the code path does not; each costs a generation), and a
+    test-only set (clevr10) is not trained on: it is an --eval-dataset (tests/benchmarks/discovery)."""
     pairs = []
     for d in DATASETS.names():
         methods = methods_for(d)
+        if DATASETS.get(d).options.get("test_only"):
+            continue
         if DATASETS.get(d).kind == "pose" and d != "mcms-occlusion":
             methods = methods[:1]
         pairs += [(m, d) for m in methods]

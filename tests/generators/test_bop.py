@@ -3,6 +3,7 @@ matches the shards: poses in mm, K, masks, depth within its step, models, target
 
 from __future__ import annotations
 
+import functools
 import json
 import re
 
@@ -76,14 +77,21 @@ def _opengl_silhouette(model, R, t_mm, K, size):
     pose[:3, :3], pose[:3, 3] = R, np.asarray(t_mm) / 1000.0
     node = scene.add(pyrender.Mesh.from_trimesh(mesh, smooth=False), pose=pose)
     flip = np.diag([1.0, -1.0, -1.0, 1.0])  # OpenCV camera (the poses) -> OpenGL camera
-    scene.add(pyrender.IntrinsicsCamera(K[0, 0], K[1, 1], K[0, 2], K[1, 2], znear=0.01, zfar=100.0), pose=flip)
-    renderer = pyrender.OffscreenRenderer(*size)
-    try:
-        # A single-sample pass: a multisampled one's depth is read at a sample off the pixel centre.
-        seg, _ = renderer.render(scene, flags=pyrender.RenderFlags.SEG, seg_node_map={node: (255, 255, 255)})
-    finally:
-        renderer.delete()
+    camera = pyrender.IntrinsicsCamera(K[0, 0], K[1, 1], K[0, 2], K[1, 2], znear=0.01, zfar=100.0)
+    scene.add(camera, pose=flip)
+    # A single-sample pass: a multisampled one's depth is read at a sample off the pixel centre.
+    seg, _ = _offscreen(*size).render(scene, flags=pyrender.RenderFlags.SEG,
+                                      seg_node_map={node: (255, 255, 255)})
     return seg[..., 0] > 0
+
+
+@functools.cache
+def _offscreen(width, height):
+    """One renderer per size, kept: deleting a pyrender renderer terminates the process's EGL display,
+    which the dataset renderer's own context shares."""
+    from generators.render.raster import _pyrender
+
+    return _pyrender().OffscreenRenderer(width, height)
 
 
 def test_a_renderer_with_bop_toolkits_projection_draws_the_exported_masks(exported):
