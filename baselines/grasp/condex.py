@@ -19,10 +19,10 @@ from typing import Any, ClassVar
 import torch
 from torch import nn
 
-from baselines.api import GraspBatch, TaskSpec
+from baselines.api import GraspBatch
 from baselines.cnp import mlp
 from baselines.grasp.gqcnn import GQCNN, flat
-from baselines.grasp.method import GraspMethod, quality_loss
+from baselines.grasp.method import LearntGraspMethod, quality_loss
 from baselines.hyperparameters import AT_LEAST_ONE, POSITIVE, Rule
 
 
@@ -50,19 +50,16 @@ class ConDexNetwork(nn.Module):
         return self.decoder(torch.cat([target_features, r], -1))
 
 
-class ConDex(GraspMethod):
+class ConDex(LearntGraspMethod):
     name = "condex"
     version = "0.1.0"
     defaults: ClassVar[dict[str, Any]] = {"width": 16, "hidden": 128, "dim": 128, "lr": 1e-3}
     rules: ClassVar[dict[str, Rule]] = {"width": AT_LEAST_ONE, "hidden": AT_LEAST_ONE, "dim": AT_LEAST_ONE,
                                         "lr": POSITIVE}
 
-    def __init__(self, spec: TaskSpec, hparams: dict[str, Any] | None = None, seed: int = 0,
-                 device: str = "cpu", precision: str = "fp32") -> None:
-        super().__init__(spec, hparams, seed, device, precision)
+    def build(self) -> ConDexNetwork:
         h = self.hparams
-        self.net = ConDexNetwork(h["width"], h["hidden"], h["dim"], spec.input_shape[-1]).to(self.device)
-        self.opt = torch.optim.Adam(self.net.parameters(), lr=h["lr"])
+        return ConDexNetwork(h["width"], h["hidden"], h["dim"], self.spec.input_shape[-1])
 
     def _logits_for_sizes(self, batch: GraspBatch, sizes: list[int]) -> list[torch.Tensor]:
         """(B, T, 1) float32 logits with the first K contexts, for each K in ``sizes``; every grasp
@@ -83,10 +80,7 @@ class ConDex(GraspMethod):
     def train_step(self, batch: GraspBatch) -> dict[str, float]:  # type: ignore[override]
         (logits,) = self._logits_for_sizes(batch, [batch.context_depth.shape[1]])
         loss = quality_loss(logits, batch.target_y)
-        self.opt.zero_grad()
-        loss.backward()
-        self.opt.step()
-        return {"loss": float(loss.detach())}
+        return self._optimise(loss)
 
     @torch.no_grad()
     def predict(self, batch: GraspBatch) -> torch.Tensor:  # type: ignore[override]
@@ -103,10 +97,3 @@ class ConDex(GraspMethod):
         features = self.net.features_of(batch.context_depth, batch.context_z)
         r_i = self.net.representations(features, batch.context_y)
         return r_i.mean(1) if k else r_i.new_zeros(r_i.shape[0], self.net.dim)
-
-    def state_dict(self) -> dict[str, Any]:
-        return {"net": self.net.state_dict(), "opt": self.opt.state_dict()}
-
-    def load_state_dict(self, state: dict[str, Any]) -> None:
-        self.net.load_state_dict(state["net"])
-        self.opt.load_state_dict(state["opt"])

@@ -12,24 +12,21 @@ from typing import Any, ClassVar
 
 import torch
 
-from baselines.api import GraspBatch, TaskSpec
+from baselines.api import GraspBatch
 from baselines.grasp.gqcnn import QualityNetwork, flat
-from baselines.grasp.method import GraspMethod, quality_loss
+from baselines.grasp.method import LearntGraspMethod, quality_loss
 from baselines.hyperparameters import AT_LEAST_ONE, POSITIVE, Rule
 
 
-class DexNet(GraspMethod):
+class DexNet(LearntGraspMethod):
     name = "dexnet"
     version = "0.1.0"
     defaults: ClassVar[dict[str, Any]] = {"width": 16, "hidden": 128, "lr": 1e-3}
     rules: ClassVar[dict[str, Rule]] = {"width": AT_LEAST_ONE, "hidden": AT_LEAST_ONE, "lr": POSITIVE}
 
-    def __init__(self, spec: TaskSpec, hparams: dict[str, Any] | None = None, seed: int = 0,
-                 device: str = "cpu", precision: str = "fp32") -> None:
-        super().__init__(spec, hparams, seed, device, precision)
+    def build(self) -> QualityNetwork:
         h = self.hparams
-        self.net = QualityNetwork(h["width"], h["hidden"], spec.input_shape[-1]).to(self.device)
-        self.opt = torch.optim.Adam(self.net.parameters(), lr=h["lr"])
+        return QualityNetwork(h["width"], h["hidden"], self.spec.input_shape[-1])
 
     def _logits(self, depth: torch.Tensor, z: torch.Tensor) -> torch.Tensor:
         """(B, N, 1, H, W), (B, N, 1) -> (B, N, 1) float32 logits."""
@@ -42,10 +39,7 @@ class DexNet(GraspMethod):
         z = torch.cat([batch.context_z, batch.target_z], 1)
         y = torch.cat([batch.context_y, batch.target_y], 1)
         loss = quality_loss(self._logits(depth, z), y)
-        self.opt.zero_grad()
-        loss.backward()
-        self.opt.step()
-        return {"loss": float(loss.detach())}
+        return self._optimise(loss)
 
     @torch.no_grad()
     def predict(self, batch: GraspBatch) -> torch.Tensor:  # type: ignore[override]
@@ -54,10 +48,3 @@ class DexNet(GraspMethod):
     def predict_context_sizes(self, batch: GraspBatch, sizes: list[int]) -> list[torch.Tensor]:  # type: ignore[override]
         q = self.predict(batch)  # the context changes nothing
         return [q for _ in sizes]
-
-    def state_dict(self) -> dict[str, Any]:
-        return {"net": self.net.state_dict(), "opt": self.opt.state_dict()}
-
-    def load_state_dict(self, state: dict[str, Any]) -> None:
-        self.net.load_state_dict(state["net"])
-        self.opt.load_state_dict(state["opt"])

@@ -18,14 +18,14 @@ from typing import Any, ClassVar
 import torch
 from torch.func import functional_call, vmap
 
-from baselines.api import GraspBatch, TaskSpec
+from baselines.api import GraspBatch
 from baselines.grasp.gqcnn import QualityNetwork, flat
-from baselines.grasp.method import GraspMethod, quality_loss
+from baselines.grasp.method import LearntGraspMethod, quality_loss
 from baselines.hyperparameters import AT_LEAST_ONE, POSITIVE, Rule
 from baselines.maml import Params, adapt
 
 
-class IGML(GraspMethod):
+class IGML(LearntGraspMethod):
     name = "igml"
     version = "0.1.0"
     defaults: ClassVar[dict[str, Any]] = {"width": 16, "hidden": 128, "lr": 1e-3, "inner_lr": 0.1,
@@ -34,12 +34,9 @@ class IGML(GraspMethod):
                                         "inner_lr": POSITIVE, "inner_steps": AT_LEAST_ONE,
                                         "adapt": Rule(choices=("all", "head"))}
 
-    def __init__(self, spec: TaskSpec, hparams: dict[str, Any] | None = None, seed: int = 0,
-                 device: str = "cpu", precision: str = "fp32") -> None:
-        super().__init__(spec, hparams, seed, device, precision)
+    def build(self) -> QualityNetwork:
         h = self.hparams
-        self.net = QualityNetwork(h["width"], h["hidden"], spec.input_shape[-1]).to(self.device)
-        self.opt = torch.optim.Adam(self.net.parameters(), lr=h["lr"])
+        return QualityNetwork(h["width"], h["hidden"], self.spec.input_shape[-1])
 
     def _target_logits(self, batch: GraspBatch, create_graph: bool) -> torch.Tensor:
         """(B, T, 1) float32 logits of the targets after adapting to each object's context."""
@@ -80,18 +77,8 @@ class IGML(GraspMethod):
 
     def train_step(self, batch: GraspBatch) -> dict[str, float]:  # type: ignore[override]
         loss = quality_loss(self._target_logits(batch, create_graph=True), batch.target_y)
-        self.opt.zero_grad()
-        loss.backward()
-        self.opt.step()
-        return {"loss": float(loss.detach())}
+        return self._optimise(loss)
 
     def predict(self, batch: GraspBatch) -> torch.Tensor:  # type: ignore[override]
         with torch.enable_grad():  # the inner loop differentiates even when the caller does not
             return torch.sigmoid(self._target_logits(batch, create_graph=False)).detach()
-
-    def state_dict(self) -> dict[str, Any]:
-        return {"net": self.net.state_dict(), "opt": self.opt.state_dict()}
-
-    def load_state_dict(self, state: dict[str, Any]) -> None:
-        self.net.load_state_dict(state["net"])
-        self.opt.load_state_dict(state["opt"])
