@@ -43,6 +43,7 @@ COMMON: dict[str, Any] = {
     "feature_dim": 64,  # per-point feature of the extractor
     "width": 16,  # channels of the CNN's first stage (then 2x, 4x)
     "point_width": 64,  # PointNet hidden width
+    "point_neighbours": 0,  # k nearest seed points giving each point's local shape (0: none)
     "length_scale": 0.1,  # metres: lengths enter the networks divided by it, offsets leave multiplied
     "lr": 1e-3,  # Adam
     "seg_weight": 2.5,  # Sec. 4.5.3
@@ -61,7 +62,8 @@ class KeypointPoseMethod(Method):
     rules: ClassVar[dict[str, Rule]] = {
         "decoder": Rule(choices=DECODERS), "neighbours": AT_LEAST_ONE, "hidden": AT_LEAST_ONE,
         "feature_dim": AT_LEAST_ONE, "width": AT_LEAST_ONE, "point_width": AT_LEAST_ONE,
-        "length_scale": POSITIVE, "lr": POSITIVE, "seg_weight": NON_NEGATIVE, "kp_weight": NON_NEGATIVE,
+        "point_neighbours": NON_NEGATIVE, "length_scale": POSITIVE, "lr": POSITIVE,
+        "seg_weight": NON_NEGATIVE, "kp_weight": NON_NEGATIVE,
         "focal_gamma": NON_NEGATIVE, "kp_points": NON_NEGATIVE, "vote_points": NON_NEGATIVE,
         "vote_kernel": Rule(choices=KERNELS), "vote_bandwidth": POSITIVE,
     }
@@ -80,7 +82,8 @@ class KeypointPoseMethod(Method):
         with torch.random.fork_rng(devices=[]):
             torch.manual_seed(seed)
             self.net = PoseNetwork(decoder, hp.get("neighbours", 8), hp["hidden"], hp["feature_dim"],
-                                   hp["width"], hp["point_width"], hp["length_scale"]).to(self.device)
+                                   hp["width"], hp["point_width"], hp["length_scale"],
+                                   hp["point_neighbours"]).to(self.device)
         self.opt = torch.optim.Adam(self.net.parameters(), lr=hp["lr"])
         self.generator = torch.Generator().manual_seed(seed)  # the kp_points draws
         self.steps = 0

@@ -27,11 +27,12 @@ def _he_init(module: nn.Module) -> None:
 
 class PoseNetwork(nn.Module):
     def __init__(self, decoder: str | None, neighbours: int = 8, hidden: int = 128, feature_dim: int = 64,
-                 width: int = 16, point_width: int = 64, length_scale: float = 0.1) -> None:
+                 width: int = 16, point_width: int = 64, length_scale: float = 0.1,
+                 point_neighbours: int = 0) -> None:
         super().__init__()
         if decoder is not None and decoder not in DECODERS:
             raise ValueError(f"unknown decoder {decoder!r} (choose from: {', '.join(DECODERS)})")
-        self.extractor = RGBDExtractor(feature_dim, width, point_width, length_scale)
+        self.extractor = RGBDExtractor(feature_dim, width, point_width, length_scale, point_neighbours)
         self.encoder = ContextEncoder(feature_dim, hidden, length_scale) if decoder else None
         z_dim = hidden if decoder else 0
         self.seg = SegDecoder(feature_dim, z_dim, hidden)

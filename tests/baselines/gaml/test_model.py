@@ -12,8 +12,9 @@ from baselines.gaml.method import GAML, FFB6DLite
 from tests.baselines.gaml.boxes import box_batch
 
 TINY = {"hidden": 32, "feature_dim": 16, "width": 4, "point_width": 16}
-METHODS = [(GAML, {}), (GAML, {"decoder": "vanilla-ml"}), (GAML, {"neighbours": 3}), (FFB6DLite, {})]
-IDS = ["gaml", "vanilla-ml", "gaml-k3", "ffb6d-lite"]
+METHODS = [(GAML, {}), (GAML, {"decoder": "vanilla-ml"}), (GAML, {"neighbours": 3}), (FFB6DLite, {}),
+           (GAML, {"point_neighbours": 4})]
+IDS = ["gaml", "vanilla-ml", "gaml-k3", "ffb6d-lite", "gaml-local-geometry"]
 
 
 def _latent(method, batch):
@@ -124,7 +125,8 @@ def test_bad_hyperparameters_and_batches_are_refused():
         PoseBatch(**{**vars(batch), "target_offsets": batch.target_offsets[..., :8, :]})
 
 
-@pytest.mark.parametrize(("cls", "hparams"), [METHODS[i] for i in (0, 1, 3)], ids=[IDS[i] for i in (0, 1, 3)])
+@pytest.mark.parametrize(("cls", "hparams"), [METHODS[i] for i in (0, 1, 3, 4)],
+                         ids=[IDS[i] for i in (0, 1, 3, 4)])
 def test_training_updates_every_parameter_end_to_end(cls, hparams):
     method = cls(hparams={**TINY, **hparams})
     before = {name: p.detach().clone() for name, p in method.net.named_parameters()}
