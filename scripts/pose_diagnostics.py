@@ -61,7 +61,7 @@ def diagnose(record_path: Path, split: str) -> dict[str, object]:
             predicted = torch.sigmoid(method.net.segment(features, z)) > 0.5
             true = batch.target_seg > 0.5
             counts += [(predicted & true).sum().item(), predicted.sum().item(), true.sum().item()]
-            offsets = method.net.offsets(features, true, z, batch.keypoints, pool=true)
+            offsets = method.net.offsets(features, true, z, batch.keypoints)
             offset_error.append((offsets - batch.target_offsets[true]).norm(dim=-1).numpy())
             zero_error.append(batch.target_offsets[true].norm(dim=-1).numpy())
             b, t = true.shape[:2]

@@ -14,10 +14,6 @@ in both directions at every stage. Here, small enough for a CPU:
   rgb (and normals, left out here). Points are centred on their mean per image (the mean of the M
   seed points, object and background alike) and divided by ``length_scale``: the features see the
   scene's shape, not where it is, and the offsets they predict are translation-invariant.
-  With ``neighbours`` k > 0, each point's input also holds its local shape (`LocalGeometry`): an MLP
-  over the positions of its k nearest seed points relative to it, max-pooled (PointNet++'s set
-  abstraction at one scale; FFB6D's RandLA-Net aggregates such neighbourhoods at every stage). The
-  per-point MLP alone sees a point's position and the whole scene's max, not the surface around it.
 - Fusion, once, at the end (DenseFusion-style, Wang et al., 2019): image ⊕ point features through a
   per-point MLP, its max over the points concatenated back, one more layer -> (N, M, F).
 """
@@ -83,35 +79,15 @@ class PointNet(nn.Module):
         return self.joint(torch.cat([local, glob], -1))
 
 
-class LocalGeometry(nn.Module):
-    """Centred points (N, M, 3), in units of the length scale -> local features (N, M, width): an MLP
-    over the offsets of each point's k nearest other points (3-D, the same image), max over them."""
-
-    def __init__(self, k: int, width: int) -> None:
-        super().__init__()
-        self.k = k
-        self.mlp = mlp([3, width, width], out_relu=True)
-
-    def forward(self, points: torch.Tensor) -> torch.Tensor:
-        n, m, _ = points.shape
-        k = min(self.k, m - 1)
-        with torch.no_grad(), torch.autocast("cpu", enabled=False):  # exact neighbours under bf16
-            near = torch.cdist(points.float(), points.float()).topk(k + 1, largest=False).indices[..., 1:]
-        rows = torch.arange(n, device=points.device).view(n, 1, 1)
-        relative = points[rows, near] - points[:, :, None]  # (N, M, k, 3)
-        return self.mlp(relative).amax(2)
-
-
 class RGBDExtractor(nn.Module):
     """RGB images, seed points and their pixels -> per-point features (N, M, feature_dim)."""
 
     def __init__(self, feature_dim: int = 64, width: int = 16, point_width: int = 64,
-                 length_scale: float = 0.1, neighbours: int = 0) -> None:
+                 length_scale: float = 0.1) -> None:
         super().__init__()
         # channels-last convolutions are about 1.6x faster on a CPU (oneDNN's native layout)
         self.image = ImageNet(width, feature_dim).to(memory_format=torch.channels_last)
-        self.local = LocalGeometry(neighbours, point_width) if neighbours else None
-        self.points = PointNet(6 + (point_width if neighbours else 0), point_width, feature_dim)  # xyz, rgb
+        self.points = PointNet(6, point_width, feature_dim)  # xyz, rgb
         self.fuse = mlp([2 * feature_dim, feature_dim, feature_dim], out_relu=True)
         self.out = mlp([2 * feature_dim, feature_dim], out_relu=True)
         self.length_scale = length_scale
@@ -124,8 +100,7 @@ class RGBDExtractor(nn.Module):
         appearance = sample_at_pixels(fmap, pixels, height, width)
         centred = (points - points.mean(1, keepdim=True)) / self.length_scale
         colour = rgb.flatten(2).gather(2, pixels[:, None].expand(-1, 3, -1)).transpose(1, 2)  # (N, M, 3)
-        inputs = [centred, colour] + ([self.local(centred)] if self.local is not None else [])
-        geometry = self.points(torch.cat(inputs, -1))
+        geometry = self.points(torch.cat([centred, colour], -1))
         fused = self.fuse(torch.cat([appearance, geometry], -1))
         glob = fused.amax(1, keepdim=True).expand_as(fused)
         return self.out(torch.cat([fused, glob], -1))

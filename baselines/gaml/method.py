@@ -43,8 +43,6 @@ COMMON: dict[str, Any] = {
     "feature_dim": 64,  # per-point feature of the extractor
     "width": 16,  # channels of the CNN's first stage (then 2x, 4x)
     "point_width": 64,  # PointNet hidden width
-    "point_neighbours": 0,  # k nearest seed points giving each point's local shape (0: none)
-    "object_pool": False,  # offsets also see the max of the features over the object's points
     "length_scale": 0.1,  # metres: lengths enter the networks divided by it, offsets leave multiplied
     "lr": 1e-3,  # Adam
     "seg_weight": 2.5,  # Sec. 4.5.3
@@ -63,8 +61,7 @@ class KeypointPoseMethod(Method):
     rules: ClassVar[dict[str, Rule]] = {
         "decoder": Rule(choices=DECODERS), "neighbours": AT_LEAST_ONE, "hidden": AT_LEAST_ONE,
         "feature_dim": AT_LEAST_ONE, "width": AT_LEAST_ONE, "point_width": AT_LEAST_ONE,
-        "point_neighbours": NON_NEGATIVE, "length_scale": POSITIVE, "lr": POSITIVE,
-        "seg_weight": NON_NEGATIVE, "kp_weight": NON_NEGATIVE,
+        "length_scale": POSITIVE, "lr": POSITIVE, "seg_weight": NON_NEGATIVE, "kp_weight": NON_NEGATIVE,
         "focal_gamma": NON_NEGATIVE, "kp_points": NON_NEGATIVE, "vote_points": NON_NEGATIVE,
         "vote_kernel": Rule(choices=KERNELS), "vote_bandwidth": POSITIVE,
     }
@@ -83,8 +80,7 @@ class KeypointPoseMethod(Method):
         with torch.random.fork_rng(devices=[]):
             torch.manual_seed(seed)
             self.net = PoseNetwork(decoder, hp.get("neighbours", 8), hp["hidden"], hp["feature_dim"],
-                                   hp["width"], hp["point_width"], hp["length_scale"],
-                                   hp["point_neighbours"], hp["object_pool"]).to(self.device)
+                                   hp["width"], hp["point_width"], hp["length_scale"]).to(self.device)
         self.opt = torch.optim.Adam(self.net.parameters(), lr=hp["lr"])
         self.generator = torch.Generator().manual_seed(seed)  # the kp_points draws
         self.steps = 0
@@ -114,7 +110,7 @@ class KeypointPoseMethod(Method):
             on = self._offset_points(seg > 0.5)
             b, n = seg.shape[:2]
             image = torch.arange(b * n, device=seg.device).view(b, n, 1).expand(seg.shape)[on]
-            pred = self.net.offsets(features, on, z_kp, batch.keypoints, pool=seg > 0.5)
+            pred = self.net.offsets(features, on, z_kp, batch.keypoints)
             kp_loss = offset_l1(pred, offsets[on], image, b * n)
         loss = hp["seg_weight"] * seg_loss + hp["kp_weight"] * kp_loss
         self.opt.zero_grad(set_to_none=True)
@@ -163,8 +159,7 @@ class KeypointPoseMethod(Method):
         needed = run | on  # one decoder pass for both: a point's offsets do not depend on the others
         offsets = prob.new_zeros(*prob.shape, KEYPOINTS, 3)
         with self.autocast():
-            offsets[needed] = to_float32(self.net.offsets(features, needed, z_kp, batch.keypoints,
-                                                          pool=selected | nothing))
+            offsets[needed] = to_float32(self.net.offsets(features, needed, z_kp, batch.keypoints))
         keypoints = batch.keypoints[:, None].expand(*prob.shape[:2], KEYPOINTS, 3)
         poses = pose_from_offsets(batch.target_points, offsets * run[..., None, None], weights, keypoints,
                                   self.hparams["vote_bandwidth"], self.hparams["vote_kernel"])

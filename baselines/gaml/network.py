@@ -1,12 +1,6 @@
 """The modules of Fig. 4.3 in one `nn.Module`: extractor, CNP encoder, segmentation and keypoint
 decoders. With no keypoint decoder named (``decoder=None``) it is the context-free baseline: no
-encoder, the segmentation decoder sees the point feature alone, offsets come from `DirectOffsets`.
-
-With ``object_pool``, a point's keypoint offsets are decoded from its feature joined to the max of
-the features over the object's points in its image (DenseFusion's global feature, which pools
-over the segmented object, not the scene): the object's extent and appearance as a whole, which
-an offset to a keypoint on its far side needs. Training pools over the true object points;
-prediction over the points segmented as the object."""
+encoder, the segmentation decoder sees the point feature alone, offsets come from `DirectOffsets`."""
 
 from __future__ import annotations
 
@@ -33,24 +27,21 @@ def _he_init(module: nn.Module) -> None:
 
 class PoseNetwork(nn.Module):
     def __init__(self, decoder: str | None, neighbours: int = 8, hidden: int = 128, feature_dim: int = 64,
-                 width: int = 16, point_width: int = 64, length_scale: float = 0.1,
-                 point_neighbours: int = 0, object_pool: bool = False) -> None:
+                 width: int = 16, point_width: int = 64, length_scale: float = 0.1) -> None:
         super().__init__()
         if decoder is not None and decoder not in DECODERS:
             raise ValueError(f"unknown decoder {decoder!r} (choose from: {', '.join(DECODERS)})")
-        self.extractor = RGBDExtractor(feature_dim, width, point_width, length_scale, point_neighbours)
+        self.extractor = RGBDExtractor(feature_dim, width, point_width, length_scale)
         self.encoder = ContextEncoder(feature_dim, hidden, length_scale) if decoder else None
         z_dim = hidden if decoder else 0
-        self.object_pool = object_pool
-        row_dim = 2 * feature_dim if object_pool else feature_dim  # a row: point (+ object) feature
         self.seg = SegDecoder(feature_dim, z_dim, hidden)
         self.keypoints: nn.Module
         if decoder == "gaml":
-            self.keypoints = GraphOffsets(row_dim, z_dim, hidden, neighbours, length_scale)
+            self.keypoints = GraphOffsets(feature_dim, z_dim, hidden, neighbours, length_scale)
         elif decoder == "vanilla-ml":
-            self.keypoints = MLPOffsets(row_dim, z_dim, hidden, length_scale)
+            self.keypoints = MLPOffsets(feature_dim, z_dim, hidden, length_scale)
         else:
-            self.keypoints = DirectOffsets(row_dim, hidden, length_scale)
+            self.keypoints = DirectOffsets(feature_dim, hidden, length_scale)
         self.apply(_he_init)
         for decoder_module in (self.seg, self.keypoints):  # start from logit 0 and offsets 0
             nn.init.zeros_([m for m in decoder_module.modules() if isinstance(m, nn.Linear)][-1].weight)
@@ -68,17 +59,8 @@ class PoseNetwork(nn.Module):
         return self.seg(features, None if z_kp is None else segmentation_latent(z_kp))
 
     def offsets(self, features: torch.Tensor, select: torch.Tensor, z_kp: torch.Tensor | None,
-                keypoints: torch.Tensor, pool: torch.Tensor | None = None) -> torch.Tensor:
-        """Offsets (R, 9, 3) of the R points where ``select`` (B, N, M) holds, in its order (Eq. 4.5/4.7).
-        ``pool`` (B, N, M): the points taken as the object's, whose features are pooled with
-        ``object_pool`` (required then; an image with none pools zeros)."""
+                keypoints: torch.Tensor) -> torch.Tensor:
+        """Offsets (R, 9, 3) of the R points where ``select`` (B, N, M) holds, in its order (Eq. 4.5/4.7)."""
         b = select.shape[0]
         task = torch.arange(b, device=select.device).view(b, 1, 1).expand(select.shape)[select]
-        rows = features[select]
-        if self.object_pool:
-            if pool is None:
-                raise ValueError("object_pool needs the object's points (pool)")
-            # features are >= 0 (ReLU), so zeroing the others and taking the max pools over the object
-            whole = (features * pool[..., None].to(features.dtype)).amax(2, keepdim=True)  # (B, N, 1, F)
-            rows = torch.cat([rows, whole.expand_as(features)[select]], -1)
-        return self.keypoints(rows, task, z_kp, keypoints)
+        return self.keypoints(features[select], task, z_kp, keypoints)

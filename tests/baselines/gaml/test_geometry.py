@@ -5,7 +5,7 @@ import pytest
 import torch
 
 from baselines.gaml.decoders import keypoint_graph
-from baselines.gaml.extractor import LocalGeometry, sample_at_pixels
+from baselines.gaml.extractor import sample_at_pixels
 from baselines.gaml.losses import focal_loss, offset_l1
 from baselines.gaml.pose import keypoint_diameter, pose_from_offsets
 from baselines.gaml.rigid import rigid_fit
@@ -131,23 +131,3 @@ def test_ground_truth_offsets_through_voting_and_fitting_recover_the_pose():
         true = corners @ batch.target_R.transpose(-1, -2) + batch.target_t[..., None, :]
         add = (moved - true).norm(dim=-1).mean(-1)
         assert add.max() < 1e-4 * keypoint_diameter(batch.keypoints).min()
-
-
-def test_local_geometry_sees_only_the_shape_around_each_point():
-    torch.manual_seed(0)
-    local = LocalGeometry(k=3, width=8)
-    points = torch.randn(2, 10, 3)
-    out = local(points)
-    assert out.shape == (2, 10, 8)
-    # the same under a shift of the scene and a permutation of its points
-    perm = torch.randperm(10)
-    assert torch.allclose(local(points + torch.tensor([1.0, -2.0, 0.5])), out, atol=1e-5)
-    assert torch.allclose(local(points[:, perm]), out[:, perm], atol=1e-5)
-    # a point far from all others changes no other point's neighbourhood, and so no other feature
-    far = torch.cat([points, torch.full((2, 1, 3), 100.0)], 1)
-    assert torch.allclose(local(far)[:, :10], out, atol=1e-5)
-    # moving one point's neighbour changes that point's feature
-    moved = points.clone()
-    nearest = torch.cdist(points[0], points[0]).fill_diagonal_(float("inf"))[0].argmin()
-    moved[0, nearest] += 0.3
-    assert not torch.allclose(local(moved)[0, 0], out[0, 0], atol=1e-4)

@@ -12,10 +12,8 @@ from baselines.gaml.method import GAML, FFB6DLite
 from tests.baselines.gaml.boxes import box_batch
 
 TINY = {"hidden": 32, "feature_dim": 16, "width": 4, "point_width": 16}
-METHODS = [(GAML, {}), (GAML, {"decoder": "vanilla-ml"}), (GAML, {"neighbours": 3}), (FFB6DLite, {}),
-           (GAML, {"point_neighbours": 4}), (GAML, {"object_pool": True}), (FFB6DLite, {"object_pool": True})]
-IDS = ["gaml", "vanilla-ml", "gaml-k3", "ffb6d-lite", "gaml-local-geometry", "gaml-object-pool",
-       "ffb6d-lite-object-pool"]
+METHODS = [(GAML, {}), (GAML, {"decoder": "vanilla-ml"}), (GAML, {"neighbours": 3}), (FFB6DLite, {})]
+IDS = ["gaml", "vanilla-ml", "gaml-k3", "ffb6d-lite"]
 
 
 def _latent(method, batch):
@@ -126,8 +124,7 @@ def test_bad_hyperparameters_and_batches_are_refused():
         PoseBatch(**{**vars(batch), "target_offsets": batch.target_offsets[..., :8, :]})
 
 
-@pytest.mark.parametrize(("cls", "hparams"), [METHODS[i] for i in (0, 1, 3, 4, 5, 6)],
-                         ids=[IDS[i] for i in (0, 1, 3, 4, 5, 6)])
+@pytest.mark.parametrize(("cls", "hparams"), [METHODS[i] for i in (0, 1, 3)], ids=[IDS[i] for i in (0, 1, 3)])
 def test_training_updates_every_parameter_end_to_end(cls, hparams):
     method = cls(hparams={**TINY, **hparams})
     before = {name: p.detach().clone() for name, p in method.net.named_parameters()}
@@ -152,9 +149,7 @@ def test_the_offset_error_is_the_l1_of_the_offsets_at_the_true_object_points(cls
     with torch.no_grad():
         features, z = method._prediction_set(batch)
         every = torch.ones(seg.shape, dtype=torch.bool)
-        selected = torch.sigmoid(method.net.segment(features, z)) > 0.5  # what prediction pools over
-        pool = selected | ~selected.any(-1, keepdim=True)
-        offsets = method.net.offsets(features, every, z, batch.keypoints, pool=pool).view(*seg.shape, 9, 3)
+        offsets = method.net.offsets(features, every, z, batch.keypoints).view(*seg.shape, 9, 3)
     on = seg[0, 1] > 0.5
     expected = (offsets[0, 1][on] - batch.target_offsets[0, 1][on]).abs().sum(-1).mean()
     assert torch.allclose(error[0, 1], expected, atol=1e-6)
@@ -162,23 +157,3 @@ def test_the_offset_error_is_the_l1_of_the_offsets_at_the_true_object_points(cls
     exact = replace(batch, target_offsets=offsets)
     error = method.predict_with_offset_error(exact)[1]
     assert torch.allclose(error.nan_to_num(0.0), torch.zeros(2, 3), atol=1e-6)
-
-
-@pytest.mark.parametrize(("cls", "hparams"), METHODS[5:], ids=IDS[5:])
-def test_object_pooling_at_prediction_reads_the_predicted_segmentation_not_the_labels(cls, hparams):
-    method = cls(hparams={**TINY, **hparams, "lr": 1e-2})
-    g = torch.Generator().manual_seed(4)
-    batch = box_batch(g, tasks=2, k=2, t=3)
-    for _ in range(3):  # away from the zero-initialised output layers
-        method.train_step(batch)
-    flipped = replace(batch, target_seg=1 - batch.target_seg)
-    assert torch.equal(method.predict(batch), method.predict(flipped))
-    # while the pooled feature does change the offsets: pooling over another set of points
-    with torch.no_grad():
-        features, z = method._prediction_set(batch)
-        every = torch.ones(batch.target_seg.shape, dtype=torch.bool)
-        a = method.net.offsets(features, every, z, batch.keypoints, pool=batch.target_seg > 0.5)
-        b = method.net.offsets(features, every, z, batch.keypoints, pool=batch.target_seg < 0.5)
-    assert not torch.allclose(a, b)
-    with pytest.raises(ValueError, match="pool"):
-        method.net.offsets(features, every, z, batch.keypoints)
