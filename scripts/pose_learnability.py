@@ -6,7 +6,9 @@ targets) every ``--eval-every`` steps: ADD(-S)-0.1d, ADD(-S), the keypoint-offse
 object points beside that of predicting no offset, and the segmentation's precision and recall.
 A method that cannot overfit a few objects has a bug or a design fault to find before any budget
 question (issue #26). With ``--objects 0`` it trains on every training object, and ``--score-split
-val_ic`` scores the validation split instead (for choosing a lever on val_ic, never on a test split).
+val_ic`` scores the validation split instead (for choosing a lever on val_ic, never on a test split),
+of ``--score-data DIR`` where given (a dataset with other objects in val_ic: two training sets
+compared on the same validation objects).
 Beside the pose metrics it prints the mean translation error (m) and the rotation error (degrees,
 the angle of R_gt^T R, which counts a symmetric object's equivalent poses as errors).
 
@@ -93,6 +95,7 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--threads", type=int, default=1)
     parser.add_argument("--points", type=int, default=None,
                         help="seed points per image (default: the registry's)")
+    parser.add_argument("--score-data", default=None, help="a dataset folder whose --score-split is scored")
     parser.add_argument("--precision", default="fp32", choices=("fp32", "bf16"))
     parser.add_argument("--hparam", action="append", metavar="KEY=VALUE")
     parser.add_argument("--json", default=None, help="write the curve here")
@@ -106,8 +109,11 @@ def main(argv: list[str] | None = None) -> int:
     if args.objects < 0:
         parser.error("--objects must be >= 0")
     index = restrict(PoseIndex(data, "train", points, size=options.input_size), args.objects)
-    scored = index if args.score_split == "train" else PoseIndex(data, args.score_split, points,
-                                                                 size=options.input_size)
+    if args.score_data and args.score_split == "train":
+        parser.error("--score-data needs --score-split val_ic")
+    scored = index if args.score_split == "train" else PoseIndex(
+        open_dataset(args.score_data) if args.score_data else data, args.score_split, points,
+        size=options.input_size)
     hparams = {**entry.defaults.get(args.dataset, {}), **_hparams(args.hparam)}
     w, h = index.size
     curve = []
