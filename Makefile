@@ -12,12 +12,13 @@ DEMO_DIR  ?= $(or $(MVSUITE_HOME),$(HOME)/.cache/mvsuite)/demo
 
 setup: $(STAMP)
 
-$(STAMP): pyproject.toml requirements/constraints.txt requirements/opengl.txt
+$(STAMP): pyproject.toml requirements/constraints.txt requirements/opengl.txt requirements/open3d.txt
 	bash scripts/apt-ensure.sh $(APT)
 	test -x $(PY) || python3 -m venv $(VENV)
 	$(PIP) install torch==2.13.0
 	$(PIP) install -c requirements/constraints.txt -e '.[all,test]'
 	$(PIP) install --no-deps -r requirements/opengl.txt
+	$(PIP) install --no-deps -r requirements/open3d.txt
 	touch $(STAMP)
 
 demo: setup

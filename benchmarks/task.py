@@ -102,6 +102,7 @@ TASKS.register("regression", "benchmarks.regression.task:RegressionTask")
 TASKS.register("pose", "benchmarks.pose.task:PoseTask")
 TASKS.register("discovery", "benchmarks.discovery.task:DiscoveryTask")
 TASKS.register("grasp", "benchmarks.grasp.task:GraspTask")
+TASKS.register("fewshot-pose", "benchmarks.fewshot.task:FewShotTask")
 
 
 def options_of(task: type[Task], bench: BenchmarkDataset) -> Any:

@@ -37,6 +37,9 @@ FORBIDDEN = {  # package -> what it must not import; none imports the test suite
 }
 STDLIB_ONLY = ("leaderboard",)
 SOURCE_ONLY = {"baselines": FORMAT_AND_CLI_STDLIB}
+# Libraries a package may use whose own imports are theirs, not the package's: Open3D (SA6D's
+# registration) loads PIL for its image type at import. The probe imports them before it looks.
+PRELOADED = {"baselines": ("open3d",)}
 _REFERENCE = re.compile(r"([A-Za-z_]\w*)(?:\.\w+)*:\w+")  # a registry's lazy "module:attr"
 
 
@@ -91,10 +94,11 @@ def _loaded_by(code: str) -> list:
 @pytest.mark.parametrize("package", [p for p in PACKAGES if FORBIDDEN[p] or p in STDLIB_ONLY])
 def test_importing_every_module_of_a_package_loads_nothing_it_must_not(package):
     probe = ("import importlib, json, sys\n"
-             "before = set(sys.modules)\n"
-             f"for name in {module_names(package)!r}:\n"
-             "    importlib.import_module(name)\n"
-             "print(json.dumps(sorted({m.split('.')[0] for m in set(sys.modules) - before})))")
+             + "".join(f"import {name}\n" for name in PRELOADED.get(package, ()))
+             + "before = set(sys.modules)\n"
+             + f"for name in {module_names(package)!r}:\n"
+             + "    importlib.import_module(name)\n"
+             + "print(json.dumps(sorted({m.split('.')[0] for m in set(sys.modules) - before})))")
     loaded = _loaded_by(probe)
     assert package in loaded
     assert [top for top in loaded if breaks_rule(package, top, in_source=False)] == []

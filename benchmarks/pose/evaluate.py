@@ -7,6 +7,9 @@ against its own object's model points (the dataset's mesh), diameter and symmetr
 
 from __future__ import annotations
 
+from collections.abc import Callable
+from typing import Any
+
 import numpy as np
 import torch
 
@@ -85,10 +88,14 @@ def evaluate_pose(
 
 
 def summarise_tasks(
-    index: PoseIndex, scored: list[tuple[int, dict[str, np.ndarray]]]
+    index: Any, scored: list[tuple[int, dict[str, np.ndarray]]],
+    metrics_of: Callable[[dict[str, np.ndarray]], dict[str, float]] | None = None,
 ) -> tuple[dict[str, float], dict[str, dict[str, float]]]:
     """(metrics over the split, metrics per category) of each task's `per_image_errors`, in the
-    order they were scored (a submission is scored by the same function: `benchmarks.submission`)."""
+    order they were scored (a submission is scored by the same function: `benchmarks.submission`).
+    ``index``: anything with the tasks' (category, instance) ``task_keys`` (a `PoseIndex`, the
+    few-shot kind's index); ``metrics_of`` turns merged errors into metrics (default `summarise`)."""
+    metrics_of = metrics_of or summarise
     by_category: dict[str, list[dict[str, np.ndarray]]] = {}
     for task, errors in scored:
         by_category.setdefault(index.task_keys[task][0], []).append(errors)
@@ -97,4 +104,4 @@ def summarise_tasks(
         return {k: np.concatenate([p[k] for p in parts]) for k in parts[0]}
 
     everything = [p for parts in by_category.values() for p in parts]
-    return summarise(merged(everything)), {c: summarise(merged(p)) for c, p in sorted(by_category.items())}
+    return metrics_of(merged(everything)), {c: metrics_of(merged(p)) for c, p in sorted(by_category.items())}

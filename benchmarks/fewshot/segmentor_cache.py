@@ -1,0 +1,50 @@
+"""The base segmentor, trained once and reused: cached by its own fingerprint under
+``$MVSUITE_HOME/segmentors/<fingerprint>.pt``.
+
+The fingerprint is the sha256 of what determines the trained weights: the training data (the
+dataset's fingerprint), the seed, the steps, the images per step, the method's segmentor
+hyperparameters (``SEGMENTOR_HPARAMS``) and the segmentor's version (it trains in float32 whatever
+``--precision`` says, so precision is not part of it). Every run of a method
+with those (SA6D and each of its ablations) loads it instead of training again; the first run that
+trains it stores the weights it selected on ``val_ic``. Files load with ``weights_only=True``.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import os
+from pathlib import Path
+from typing import Any
+
+import torch
+
+from generators.cli_support import mvsuite_home
+
+SEGMENTOR_VERSION = "0.1.0"  # bump when the network or its loss changes
+SEGMENTOR_HPARAMS = ("width", "dim", "scale", "lr")
+
+
+def fingerprint(dataset_fingerprint: str, seed: int, steps: int, images: int, hparams: dict[str, Any]
+                ) -> str:
+    spec = {"dataset": dataset_fingerprint, "seed": seed, "steps": steps, "images": images,
+            "version": SEGMENTOR_VERSION, "hparams": {k: hparams[k] for k in SEGMENTOR_HPARAMS}}
+    return hashlib.sha256(json.dumps(spec, sort_keys=True).encode()).hexdigest()
+
+
+def path(key: str) -> Path:
+    return mvsuite_home() / "segmentors" / f"{key}.pt"
+
+
+def load(key: str) -> dict[str, torch.Tensor] | None:
+    file = path(key)
+    return torch.load(file, weights_only=True) if file.exists() else None
+
+
+def store(key: str, state: dict[str, torch.Tensor]) -> None:
+    """Atomically (temporary name, rename): a concurrent run sees the whole file or none."""
+    file = path(key)
+    file.parent.mkdir(parents=True, exist_ok=True)
+    tmp = file.with_name(f".{file.name}.{os.getpid()}.tmp")
+    torch.save({k: v.detach().cpu() for k, v in state.items()}, tmp)
+    os.replace(tmp, file)

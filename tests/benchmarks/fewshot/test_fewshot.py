@@ -1,0 +1,127 @@
+"""The few-shot pose kind on the tiny MCMS pbr set: fixed reference draws apart from the queries,
+every method and ablation through `mvbench run`, the segmentor cache, and the refusals."""
+
+from __future__ import annotations
+
+import contextlib
+import io
+import json
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from benchmarks.cli import main
+from benchmarks.fewshot import protocol
+from benchmarks.fewshot.index import FewShotIndex
+from benchmarks.registry import DATASETS, METHODS
+from benchmarks.runner import ensure_dataset
+from generators.errors import UsageError
+
+
+@pytest.fixture(scope="module")
+def home(tmp_path_factory):
+    return tmp_path_factory.mktemp("home")
+
+
+@pytest.fixture
+def pbr(home, monkeypatch):
+    monkeypatch.setenv("MVSUITE_HOME", str(home))
+    return ensure_dataset(DATASETS.get("fewshot-pbr"), "tiny", log=lambda m: None)
+
+
+def _mvbench(*argv: str) -> tuple[int, list[str]]:
+    err = io.StringIO()
+    with contextlib.redirect_stderr(err), contextlib.redirect_stdout(io.StringIO()):
+        code = main(["run", *argv, "--quiet"])
+    return code, err.getvalue().strip().splitlines()
+
+
+def test_farthest_point_sampling_spreads_the_viewpoints():
+    axes = np.vstack([np.eye(3), -np.eye(3)])
+    near = axes[0] + [0, 0.01, 0]
+    directions = np.vstack([axes, near / np.linalg.norm(near)])
+    chosen = protocol.farthest_views(directions, 6, np.random.default_rng(0))
+    assert len(set(chosen)) == 6 and not ({0, 6} <= set(chosen))  # never the near-duplicate pair
+    R = np.stack([np.eye(3)] * 2)
+    assert np.allclose(protocol.viewpoints(R, np.array([[0, 0, 2.0], [1.0, 0, 0]])), [[0, 0, -1], [-1, 0, 0]])
+
+
+def test_queries_are_never_references_nor_in_their_scenes(pbr):
+    for split in ("val_ic", "test_ic", "test_cc"):
+        index = FewShotIndex(pbr, split)
+        again = FewShotIndex(pbr, split)
+        for task in range(len(index)):
+            for selection in ("random", "fps"):
+                draw = index.draw(task, index.available(task), selection)
+                assert not set(draw.queries) & set(draw.references)
+                assert not set(index.scene[draw.queries]) & set(index.scene[draw.references])
+                assert len(draw.queries) >= 1 and len(set(draw.references)) == len(draw.references)
+                same = again.draw(task, index.available(task), selection)  # fixed draws
+                assert np.array_equal(draw.references, same.references)
+                assert np.array_equal(draw.queries, same.queries)
+            with pytest.raises(UsageError, match="images outside its query scenes"):
+                index.draw(task, index.available(task) + 1, "random")
+
+
+SMOKE = [("sa6d", ablation) for ablation in ("none", "no-rpm", "no-rfm", "icp-only")] + [
+    ("gen6d-like", d) for d in (0.0, 0.1, 0.5)]
+
+
+@pytest.mark.parametrize("method,value", SMOKE)
+def test_every_method_and_ablation_runs(method, value, pbr, tmp_path):
+    smoke = dict(METHODS.get(method).smoke)
+    key = "ablation" if method == "sa6d" else "diameter"
+    argv = ["--method", method, "--dataset", "fewshot-pbr", "--preset", "tiny", "--steps", "1",
+            "--out", str(tmp_path), "--hparam", f"{key}={json.dumps(value) if key == 'diameter' else value}",
+            *[a for k, v in smoke.items() for a in ("--hparam", f"{k}={v}")]]
+    code, lines = _mvbench(*argv)
+    assert code == 0, lines
+    (record_path,) = Path(tmp_path).rglob("seed-0.json")
+    record = json.loads(record_path.read_text())
+    for split in ("val_ic", "test_ic", "test_cc"):
+        metrics = record["metrics"][split]
+        assert 0 <= metrics["add_or_add_s_acc_0.1"] <= metrics["add_s_acc_0.3"] <= 1
+        assert all(np.isfinite(v) for v in metrics.values())
+        assert metrics["latency_s"] == pytest.approx(sum(metrics[f"latency_{s}_s"] for s in
+                                                         ("segmentation", "adaptation", "registration",
+                                                          "refinement")))
+        assert ("ari" in metrics) == (method == "sa6d")
+    assert record["config"]["references"] == 2  # tiny: every object has 2 images outside its queries
+    assert set(record["per_category"]["test_cc"]) == {"laptop"}
+    if method == "sa6d":
+        assert any("base segmentor" in line for line in lines)
+
+
+def test_the_base_segmentor_is_trained_once_and_reused(pbr, tmp_path):
+    smoke = [a for k, v in METHODS.get("sa6d").smoke.items() for a in ("--hparam", f"{k}={v}")]
+    common = ["--method", "sa6d", "--dataset", "fewshot-pbr", "--steps", "2", "--eval-every", "2", *smoke]
+    common += ["--seeds", "7"]
+    assert _mvbench(*common, "--out", str(tmp_path / "a"), "--hparam", "ablation=no-rfm")[0] == 0
+    code, lines = _mvbench(*common, "--out", str(tmp_path / "b"), "--hparam", "ablation=icp-only")
+    assert code == 0 and any("cached, trained no further" in line for line in lines), lines
+    first, second = (json.loads(next(Path(tmp_path, d).rglob("seed-7.json")).read_text())["config"]
+                     for d in ("a", "b"))
+    assert not first["segmentor_cached"] and second["segmentor_cached"]
+    assert first["segmentor_fingerprint"] == second["segmentor_fingerprint"]
+
+
+@pytest.mark.parametrize("hparam,message", [("references=3", "allows at most 2"),
+                                             ("ablation=nope", "ablation takes one of"),
+                                             ("selection=best", "selection takes one of")])
+def test_bad_values_are_one_line_and_exit_2(hparam, message, pbr, tmp_path):
+    code, lines = _mvbench("--method", "sa6d", "--dataset", "fewshot-pbr", "--out", str(tmp_path),
+                           "--hparam", hparam)
+    assert code == 2 and len(lines) <= 2 and message in lines[-1], lines
+    assert lines[-1].startswith("mvbench: error: ")
+    assert not any(Path(tmp_path).rglob("*.json")) and not any(Path(tmp_path).rglob("*.pt"))
+
+
+def test_run_with_no_other_flag_says_what_it_does(pbr, tmp_path):
+    code, lines = _mvbench("--method", "sa6d", "--out", str(tmp_path))
+    assert code == 0, lines
+    assert any("fewshot-pbr: test objects" in line and "2 random references each (the default" in line
+               for line in lines), lines
+    assert any(line.startswith("base segmentor ") for line in lines), lines
+    (record,) = Path(tmp_path).rglob("seed-0.json")
+    assert "fewshot-pbr-tiny" in str(record)
