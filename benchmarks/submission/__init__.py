@@ -15,7 +15,9 @@ Each task kind names its format in `FORMATS`; a format is a class with
   with a one-line reason for a file that is not the format, is of other data, or misses,
   repeats or invents an id, or holds a non-finite value or a value of the wrong shape.
 
-The grasp and discovery kinds plug in the same way (the formats ``docs/submit.md`` lays out).
+A metric of the kind that no file can carry (the closed-loop grasp accuracy needs the policy in the
+simulator, PSNR the reconstructions) is in ``Scored.not_rescored`` with the reason, and the
+record's ``config.not_rescored`` names it: such a record has the other metrics only.
 """
 
 from __future__ import annotations
@@ -34,8 +36,12 @@ class Scored:
     metric_info: dict[str, dict[str, Any]]
     config: dict[str, Any] = field(default_factory=dict)  # the evaluation protocol (eval_draws)
     per_category: dict[str, dict[str, dict[str, float]]] = field(default_factory=dict)
+    # metric -> why a file of the format cannot carry it (the record's config says so: not_rescored)
+    not_rescored: dict[str, str] = field(default_factory=dict)
 
 
 FORMATS: Registry[type] = Registry("submission format")
 FORMATS.register("regression", "benchmarks.submission.regression:RegressionPredictions")
 FORMATS.register("pose", "benchmarks.submission.pose:BopPredictions")
+FORMATS.register("grasp", "benchmarks.submission.grasp:GraspPredictions")
+FORMATS.register("discovery", "benchmarks.submission.discovery:DiscoveryPredictions")

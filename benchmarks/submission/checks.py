@@ -5,12 +5,39 @@ from __future__ import annotations
 import math
 from collections.abc import Hashable, Iterable
 from pathlib import Path
+from typing import TYPE_CHECKING, Any
 
 from generators.errors import UsageError
+
+if TYPE_CHECKING:
+    from benchmarks.registry import BenchmarkDataset
+    from generators.dataset import Dataset
+
+FORMAT = "mvsuite-predictions"  # the header's (or Parquet metadata's) "format" of the mvsuite files
 
 
 def refuse(path: str | Path, reason: str) -> UsageError:
     return UsageError(f"{path}: {reason}")
+
+
+def check_header(path: str | Path, where: str, head: Any, kind: str, bench: BenchmarkDataset,
+                 dataset: Dataset, fingerprint: str | None) -> None:
+    """A header (``format``, ``version``, ``kind``, ``dataset``, ``preset``, ``fingerprint``) of the
+    ``kind``'s format that names ``bench`` and the pinned data (and ``--fingerprint``, if given)."""
+    if not isinstance(head, dict) or head.get("format") != FORMAT or head.get("kind") != kind:
+        raise refuse(path, f"{where} is not a {FORMAT} header for {kind} (docs/submit.md)")
+    if head.get("version") != 1:
+        raise refuse(path, f"format version {head.get('version')!r} is not supported (this mvsuite reads 1)")
+    if head.get("dataset") != bench.name:
+        raise refuse(path, f"predictions for dataset {head.get('dataset')!r}, not {bench.name!r}")
+    declared = str(head.get("fingerprint"))
+    if declared != dataset.card.fingerprint or (fingerprint and not declared.startswith(fingerprint)):
+        raise other_data(path, declared, bench, dataset)
+
+
+def other_data(path: str | Path, declared: str, bench: BenchmarkDataset, dataset: Dataset) -> UsageError:
+    return refuse(path, f"predictions on data with fingerprint {declared[:12]}, not the pinned "
+                        f"{dataset.card.fingerprint[:12]} of {bench.name}/{dataset.card.preset}")
 
 
 def finite_numbers(path: str | Path, where: str, values: object, size: int) -> list[float]:

@@ -26,7 +26,7 @@ from benchmarks.pose.evaluate import LABELS, per_image_errors, summarise_tasks
 from benchmarks.registry import BenchmarkDataset
 from benchmarks.sampling import eval_rng, pick_rows
 from benchmarks.submission import Scored
-from benchmarks.submission.checks import check_ids, finite_numbers, refuse
+from benchmarks.submission.checks import check_ids, finite_numbers, other_data, refuse
 from benchmarks.task import TEST_SPLITS, options_of
 from generators.bop import bop_image_ids
 from generators.dataset import Dataset
@@ -78,8 +78,7 @@ class BopPredictions:
             raise UsageError(f"{path}: a BOP CSV names no data; pass --fingerprint, the fingerprint of the "
                              "dataset the poses were predicted on")
         if not dataset.card.fingerprint.startswith(fingerprint):
-            raise refuse(path, f"predictions on data with fingerprint {fingerprint[:12]}, not the pinned "
-                               f"{dataset.card.fingerprint[:12]} of {bench.name}/{dataset.card.preset}")
+            raise other_data(path, fingerprint, bench, dataset)
         estimates = _read(path)
         options = options_of(_pose_task(), bench)
         ids = bop_image_ids(dataset)
@@ -105,7 +104,9 @@ class BopPredictions:
             metrics[s], per_category[s] = summarise_tasks(index, scored)
         names = [m for m in bench.metrics if m in next(iter(metrics.values()))]
         info = {m: {"higher_is_better": HIGHER_IS_BETTER[m], "label": LABELS[m]} for m in names}
-        return Scored(metrics, info, per_category=per_category)
+        return Scored(metrics, info, per_category=per_category,
+                      not_rescored={"kp_l1": "the method's own keypoint-offset error: a pose file has no "
+                                             "keypoints"})
 
 
 def _pose_task() -> type:

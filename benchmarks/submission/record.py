@@ -46,11 +46,12 @@ def submit(predictions: str | Path, dataset: str, preset: str, out: str | Path, 
     start = time.perf_counter()
     scored = fmt.score(path, bench, data, fingerprint)
     software = environment.versions()
+    config = {**scored.config, **({"not_rescored": scored.not_rescored} if scored.not_rescored else {})}
     record = ResultRecord(
         schema_version=SCHEMA_VERSION, method=method, method_version="submission", dataset=dataset,
         recipe=data.card.recipe, recipe_version=data.card.recipe_version,
         variant=data.card.config.get("variant"), preset=preset, fingerprint=data.card.fingerprint,
-        seed=seed, config=scored.config, steps=0, metrics=scored.metrics, headline=bench.headline,
+        seed=seed, config=config, steps=0, metrics=scored.metrics, headline=bench.headline,
         metric_info=scored.metric_info, train_seconds=0.0,
         eval_seconds=round(time.perf_counter() - start, 3), device="cpu", hardware=environment.machine(),
         software=software, git_commit=environment.git_commit(),

@@ -10,10 +10,11 @@ from pathlib import Path
 
 import pytest
 
-from benchmarks.cli import main
 from benchmarks.registry import METHODS
 from benchmarks.runner import RunConfig, run
 from leaderboard.records import load_record
+from tests.benchmarks.submit_cli import refused
+from tests.benchmarks.submit_cli import submit as _submit
 
 POSE = "mcms-toy"  # the quickest pose benchmark to make
 
@@ -58,12 +59,6 @@ def pose_run(home, tmp_path_factory):
     DATASETS.register(POSE, bench)
 
 
-def _submit(monkeypatch, home, capsys, *args):
-    monkeypatch.setenv("MVSUITE_HOME", str(home))
-    code = main(["submit", *args])
-    return code, capsys.readouterr()
-
-
 def test_submitting_a_regression_run_gives_its_metrics_exactly(toy_run, home, tmp_path, monkeypatch, capsys):
     record_path, predictions = toy_run
     ran = load_record(record_path)
@@ -76,6 +71,7 @@ def test_submitting_a_regression_run_gives_its_metrics_exactly(toy_run, home, tm
     assert submitted.fingerprint == ran.fingerprint and submitted.eval_draws == ran.eval_draws == 2
     assert submitted.metric_info == ran.metric_info
     assert submitted.submission["format"] == "mvsuite-predictions-jsonl"
+    assert "not_rescored" not in submitted.config  # a regression file carries every metric
     assert ran.submission is None  # a run's own record is self-reported
 
 
@@ -91,6 +87,7 @@ def test_submitting_a_pose_run_gives_its_metrics_exactly(pose_run, home, tmp_pat
     own = {s: {m: v for m, v in values.items() if m != "kp_l1"} for s, values in ran.metrics.items()
            if s != "val_ic"}
     assert submitted.metrics == own and submitted.per_category.keys() == ran.per_category.keys()
+    assert set(submitted.config["not_rescored"]) == {"kp_l1"}  # the record says what it lacks
     for split, categories in ran.per_category.items():
         assert submitted.per_category[split] == {
             c: {m: v for m, v in values.items() if m != "kp_l1"} for c, values in categories.items()}
@@ -121,14 +118,7 @@ def _lines(path: Path) -> list[str]:
 
 
 def _refused(monkeypatch, home, capsys, tmp_path, text: str, *extra: str, suffix=".jsonl", dataset="toy"):
-    bad = tmp_path / f"bad{suffix}"
-    bad.write_text(text)
-    out = tmp_path / "out" / "record.json"
-    code, captured = _submit(monkeypatch, home, capsys, str(bad), "--dataset", dataset, "--out", str(out),
-                             *extra)
-    assert code == 2 and captured.err.count("\n") == 1, captured.err
-    assert not (tmp_path / "out").exists()  # nothing written
-    return captured.err
+    return refused(monkeypatch, home, capsys, tmp_path, text, dataset, *extra, suffix=suffix)
 
 
 def _edit(lines: list[str], n: int, **change) -> list[str]:

@@ -1,0 +1,82 @@
+"""The JSON Lines submission files (regression labels, grasp scores): header, lines and their ids.
+
+Line 1 is the header `header` writes, every other line one target of one fixed evaluation episode,
+a JSON object with exactly the format's fields: ``split`` (a string), ``draw``, ``sample`` and
+``target`` (integers: the id), ``context`` (the rows the prediction was made from) and the value.
+"""
+
+from __future__ import annotations
+
+import json
+from collections.abc import Sequence
+from pathlib import Path
+from typing import Any
+
+from benchmarks.registry import BenchmarkDataset
+from benchmarks.submission.checks import FORMAT, check_header, refuse
+from generators.dataset import Dataset
+
+ID = ("split", "draw", "sample", "target")
+
+
+def header(kind: str, bench: BenchmarkDataset, dataset: Dataset) -> dict[str, Any]:
+    return {"format": FORMAT, "version": 1, "kind": kind, "dataset": bench.name,
+            "preset": dataset.card.preset, "fingerprint": dataset.card.fingerprint}
+
+
+def write_lines(head: dict[str, Any], entries: Sequence[dict[str, Any]]) -> str:
+    return "\n".join(json.dumps(e) for e in (head, *entries)) + "\n"
+
+
+def read(path: Path, kind: str, fields: tuple[str, ...], bench: BenchmarkDataset, dataset: Dataset,
+         fingerprint: str | None) -> list[dict[str, Any]]:
+    """Every entry after a header that names ``kind`` and the pinned data, each with its ``line``."""
+    lines = _lines(path)
+    check_header(path, "line 1", _json(path, 1, lines[0]), kind, bench, dataset, fingerprint)
+    return [_entry(path, n, line, fields) for n, line in enumerate(lines[1:], start=2)]
+
+
+def key(entry: dict[str, Any]) -> tuple:
+    return tuple(entry[k] for k in ID)
+
+
+def check_context(path: Path, entry: dict[str, Any], context: list[int]) -> str:
+    """The entry's place in one line's words; refused unless predicted from the pinned contexts."""
+    split, draw, sample, target = key(entry)
+    where = f"line {entry['line']} ({split}, draw {draw}, sample {sample}, target {target})"
+    if entry["context"] != context:
+        raise refuse(path, f"{where}: predicted from contexts {entry['context']}, the pinned episode's are "
+                           f"{context}")
+    return where
+
+
+def _lines(path: Path) -> list[str]:
+    try:
+        text = path.read_text(encoding="utf-8")
+    except UnicodeDecodeError:
+        raise refuse(path, "not a JSON Lines file (not UTF-8 text)") from None
+    lines = [line for line in text.splitlines() if line.strip()]
+    if not lines:
+        raise refuse(path, "empty: expected a header line and one line per prediction")
+    return lines
+
+
+def _json(path: Path, n: int, line: str) -> Any:
+    try:
+        return json.loads(line)
+    except ValueError:
+        raise refuse(path, f"line {n} is not JSON (expected JSON Lines: docs/submit.md)") from None
+
+
+def _entry(path: Path, n: int, line: str, fields: tuple[str, ...]) -> dict[str, Any]:
+    entry = _json(path, n, line)
+    if not isinstance(entry, dict) or set(entry) != set(fields):
+        raise refuse(path, f"line {n}: expected exactly the keys {', '.join(fields)}")
+    for name in ID[1:]:
+        if isinstance(entry[name], bool) or not isinstance(entry[name], int):
+            raise refuse(path, f"line {n}: {name} must be an integer, got {entry[name]!r}")
+    if not isinstance(entry["split"], str):
+        raise refuse(path, f"line {n}: split must be a string, got {entry['split']!r}")
+    if not isinstance(entry["context"], list):
+        raise refuse(path, f"line {n}: context must be a list of rows")
+    return {**entry, "line": n}
