@@ -16,6 +16,13 @@ anew each time, so its two accuracies are two samples of chance). The candidates
 an object's trial t, and its fixed context, come from the evaluation stream of its task number, so
 every method is offered the same candidates. Each context runs in a fresh simulator (pybullet's
 caches make an outcome depend slightly on the trials before it in the same one).
+
+With ``engine`` the objects are rebuilt in another simulator than their dataset's
+(`generators.physics.engines`: a Bottle in pybullet, with the same geometry, masses and frictions)
+and the whole loop runs there: its depth image, the candidates sampled on it and the executed
+grasps; the fixed context is still the recorded trials, from the dataset's own engine. A model
+trained on mujoco's trials and executed in pybullet: cross-simulator transfer, the thesis'
+sim-to-real analogue (its Fig. 7.11 trains on mujoco Bottles and grasps with a real robot).
 """
 
 from __future__ import annotations
@@ -52,14 +59,18 @@ class ClosedLoop:
         return self.outcomes[mode].mean(0).tolist()
 
 
-def simulators(index: GraspIndex):
-    """(make(task) -> simulator, trials per object) for the split's dataset, from its card."""
+def simulators(index: GraspIndex, engine: str | None = None):
+    """(make(task) -> simulator, trials per object) for the split's dataset, from its card: in the
+    recipe's own simulator, or in ``engine``."""
     from generators.cli_support import recipe_class
+    from generators.physics import engines
 
     card = index.dataset.card
     recipe = recipe_class(card.recipe)()
     if not hasattr(recipe, "simulator"):
         raise UsageError(f"{card.name}: recipe {card.recipe!r} has no grasp simulator for the closed loop")
+    if engine is not None:
+        engines.check_engine(card.recipe, engine)
     config = recipe.Config.from_dict(card.config)
     table = index.dataset.read_table(index.split, ["category", "object", "object_pose"])
     keys = zip(table.column("category").to_pylist(), table.column("object").to_pylist(), strict=True)
@@ -68,7 +79,10 @@ def simulators(index: GraspIndex):
     def make(task: int):
         category, instance = index.task_keys[task][:2]
         obj = recipe.make_object(category, instance, config.asset_seed, config.homogeneous)
-        return recipe.simulator(obj, tuple(poses[(category, instance)]), config.finger_force)
+        pose = tuple(poses[(category, instance)])
+        if engine is None:
+            return recipe.simulator(obj, pose, config.finger_force)
+        return engines.simulator(obj, engine, pose, config.finger_force)
 
     return make, config.trials
 
@@ -109,9 +123,10 @@ def _trials(method: Method, sim, offers: list[list[Grasp]], context: Context, ac
 
 
 def run_closed_loop(method: Method, index: GraspIndex, context: int, candidates: int, device: str,
-                    tasks: list[int] | None = None) -> ClosedLoop:
-    """Every object of ``index`` (or ``tasks``), ``trials`` executed grasps per context mode."""
-    make, trials = simulators(index)
+                    tasks: list[int] | None = None, engine: str | None = None) -> ClosedLoop:
+    """Every object of ``index`` (or ``tasks``), ``trials`` executed grasps per context mode, in
+    each object's own simulator or in ``engine``."""
+    make, trials = simulators(index, engine)
     tasks = list(range(len(index))) if tasks is None else tasks
     outcomes = {m: np.zeros((len(tasks), trials), bool) for m in MODES}
     start = time.perf_counter()

@@ -94,8 +94,13 @@ def largest_context(index: GraspIndex, max_context: int) -> int:
 def eval_batches(index: GraspIndex, largest: int, tasks_per_batch: int) -> Iterator[GraspBatch]:
     """The fixed evaluation episodes of a split: per object its trials in a seeded random order, the
     first ``largest`` the (nested) contexts, the next ``smallest_task - largest`` the targets."""
-    targets = index.smallest_task - largest
+    rows = eval_rows(index, largest)
     for first in range(0, len(index), tasks_per_batch):
-        group = range(first, min(first + tasks_per_batch, len(index)))
-        rows = np.stack([eval_rng(task).permutation(index.tasks[task])[:largest + targets] for task in group])
-        yield index.batch(rows, largest)
+        yield index.batch(rows[first:first + tasks_per_batch], largest)
+
+
+def eval_rows(index: GraspIndex, largest: int) -> np.ndarray:
+    """(objects, smallest_task) rows of the fixed evaluation draws, in task order: each object's trials
+    in the order ``eval_rng(task)`` draws them, the first ``largest`` its nested contexts."""
+    return np.stack([eval_rng(task).permutation(index.tasks[task])[:index.smallest_task]
+                     for task in range(len(index))])

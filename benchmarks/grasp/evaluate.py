@@ -18,6 +18,14 @@ from benchmarks.metrics.grasping import grasp_error_rate
 def error_rates(method: Method, index: GraspIndex, sizes: list[int], largest: int, tasks_per_batch: int,
                 device: str) -> list[float]:
     """The grasp error rate at each K of ``sizes`` (each at most ``largest``)."""
+    scores, truth = predict_scores(method, index, sizes, largest, tasks_per_batch, device)
+    return [grasp_error_rate(scores[k], truth) for k in sizes]
+
+
+def predict_scores(method: Method, index: GraspIndex, sizes: list[int], largest: int, tasks_per_batch: int,
+                   device: str) -> tuple[dict[int, np.ndarray], np.ndarray]:
+    """(K -> the method's score of every target grasp, the outcomes), each (objects x targets,) in the
+    order of `episodes.eval_rows`: object by object, its targets in drawn order."""
     scores: dict[int, list[np.ndarray]] = {k: [] for k in sizes}
     outcomes: list[np.ndarray] = []
     with torch.no_grad():
@@ -26,5 +34,4 @@ def error_rates(method: Method, index: GraspIndex, sizes: list[int], largest: in
             for k, q in zip(sizes, method.predict_context_sizes(batch, sizes), strict=True):
                 scores[k].append(q.reshape(-1).cpu().numpy())
             outcomes.append(batch.target_y.reshape(-1).cpu().numpy())
-    truth = np.concatenate(outcomes)
-    return [grasp_error_rate(np.concatenate(scores[k]), truth) for k in sizes]
+    return {k: np.concatenate(scores[k]) for k in sizes}, np.concatenate(outcomes)

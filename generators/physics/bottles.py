@@ -6,7 +6,8 @@ components is denser and grippier, as in a partly filled real bottle. With ``hom
 same geometry gets one density and one friction. A bottle lies on its side: its axis is the object
 frame's x axis at the height of its widest component, origin at the bounding box centre in x and
 y, bottom at z = 0. Geoms carry ``priority="1"`` so a contact uses the bottle's friction, not the
-finger's, and ``condim="4"`` so a finger pad resists turning (torsional friction).
+finger's, and ``condim="4"`` so a finger pad resists turning (torsional friction). `Bottle.urdf` is
+the same bottle for pybullet (`pybullet_gripper.BulletBottleSim`: cross-simulator transfer).
 """
 
 from __future__ import annotations
@@ -98,6 +99,32 @@ class Bottle:
         return (f'    <body name="bottle" pos="{pos[0]:.6f} {pos[1]:.6f} {pos[2]:.6f}" '
                 f'euler="0 0 {yaw:.6f}">\n      <freejoint name="bottle"/>\n'
                 + "".join(geoms) + "    </body>\n")
+
+    def urdf(self) -> str:
+        """The same bottle for pybullet (cross-simulator transfer): one link per component, fixed to
+        the first (the base link, at the first component's centre), with mujoco's mass (density
+        times volume), solid-cylinder inertia and its sliding, torsional and rolling friction."""
+        links, joints = [], []
+        for i in range(len(self.names)):
+            r, h, mu = float(self.radius[i]), float(self.length[i]), float(self.friction[i])
+            m = float(self.masses[i])
+            axial, transverse = m * r * r / 2, m * (3 * r * r + h * h) / 12
+            shape = (f'<origin xyz="0 0 0" rpy="0 {np.pi / 2!r} 0"/>'
+                     f'<geometry><cylinder radius="{r!r}" length="{h!r}"/></geometry>')
+            links.append(
+                f'  <link name="{self.names[i]}{i}">\n'
+                f'    <contact><lateral_friction value="{mu!r}"/>'
+                f'<spinning_friction value="{mu * TORSION!r}"/><rolling_friction value="0.0001"/></contact>\n'
+                f'    <inertial><origin xyz="0 0 0"/><mass value="{m!r}"/><inertia ixx="{axial!r}" ixy="0" '
+                f'ixz="0" iyy="{transverse!r}" iyz="0" izz="{transverse!r}"/></inertial>\n'
+                f'    <visual>{shape}</visual>\n    <collision>{shape}</collision>\n  </link>\n')
+            if i:
+                joints.append(
+                    f'  <joint name="joint{i}" type="fixed"><parent link="{self.names[0]}0"/>'
+                    f'<child link="{self.names[i]}{i}"/>'
+                    f'<origin xyz="{float(self.x[i] - self.x[0])!r} 0 0"/></joint>\n')
+        return (f'<?xml version="1.0"?>\n<robot name="{self.category}">\n' + "".join(links)
+                + "".join(joints) + "</robot>\n")
 
     def mjcf(self) -> str:
         """A standalone MJCF file holding the bottle alone."""

@@ -33,7 +33,8 @@ def export_assets(dataset: Dataset, out: str | os.PathLike[str]) -> int:
         for split, objects in recipe.splits(config).items():
             for category, instance in objects:
                 obj = recipe.make_object(category, instance, config.asset_seed, config.homogeneous)
-                text, suffix = (obj.urdf(), ".urdf") if hasattr(obj, "urdf") else (obj.mjcf(), ".xml")
+                # the file of the dataset's own engine: MJCF for bottles (they have a URDF too)
+                text, suffix = (obj.mjcf(), ".xml") if hasattr(obj, "mjcf") else (obj.urdf(), ".urdf")
                 path = staging / split / category / f"{category}-{instance:04d}{suffix}"
                 path.parent.mkdir(parents=True, exist_ok=True)
                 path.write_text(text)

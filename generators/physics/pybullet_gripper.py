@@ -1,11 +1,13 @@
-"""Grasp trials on a Letter in pybullet: a table, the letter from its URDF and a free-floating
-parallel-jaw gripper (a palm held by a fixed constraint, two prismatic fingers).
+"""Grasp trials in pybullet: a table, the object from its URDF and a free-floating parallel-jaw
+gripper (a palm held by a fixed constraint, two prismatic fingers). `LetterSim` holds a Letter (the
+Letters dataset's engine); `BulletBottleSim` holds a Bottle, the mujoco dataset's object rebuilt
+here for cross-simulator transfer.
 
 A trial: restore the settled scene, put the open gripper 12 cm above the table over the grasp,
 descend to the grasp depth, close the fingers with a constant force, lift 10 cm, hold. Success: both
-fingers still touch the letter, the letter no longer touches the table and it rose at least half the
+fingers still touch the object, the object no longer touches the table and it rose at least half the
 lift. pybullet combines frictions by multiplying them; the fingers have friction 1, so a contact
-uses the cube's own coefficient.
+uses the object's own coefficient.
 """
 
 from __future__ import annotations
@@ -15,6 +17,7 @@ from pathlib import Path
 
 import numpy as np
 
+from generators.physics.bottles import Bottle
 from generators.physics.grasping import (
     FINGER_SIZE,
     LIFT,
@@ -38,14 +41,15 @@ PHASES = {"approach": 0.2, "close": 0.25, "lift": 0.4, "hold": 0.25}  # seconds
 NEAR, FAR = 0.05, 1.0  # depth range of the camera, metres
 
 
-class LetterSim:
-    """One letter at ``(x, y, yaw)`` on the table; `execute` runs one grasp trial."""
+class BulletSim:
+    """One object, loaded from ``urdf`` with its base link at ``base`` (world) and yaw ``yaw``; its
+    centre of mass is ``com_in_base`` in the base link's frame. `execute` runs one grasp trial."""
 
-    def __init__(self, letter: Letter, pose: tuple[float, float, float] = (0.0, 0.0, 0.0),
-                 camera: OverheadCamera | None = None, finger_force: float = FINGER_FORCE) -> None:
+    def __init__(self, urdf: str, base: np.ndarray, yaw: float, com_in_base: np.ndarray,
+                 camera: OverheadCamera | None = None, finger_force: float = FINGER_FORCE,
+                 table_friction: float = TABLE_FRICTION, inertia_from_file: bool = False) -> None:
         from generators.physics.bullet import direct_client
 
-        self.letter = letter
         self.camera = camera or OverheadCamera()
         self.finger_force = finger_force
         self.p = p = direct_client()
@@ -54,19 +58,20 @@ class LetterSim:
         p.setPhysicsEngineParameter(numSolverIterations=SOLVER_ITERATIONS)
         table = p.createCollisionShape(p.GEOM_BOX, halfExtents=[0.5, 0.5, 0.025])
         self.table = p.createMultiBody(0, table, basePosition=[0, 0, -0.025])
-        p.changeDynamics(self.table, -1, lateralFriction=TABLE_FRICTION)
-        x, y, yaw = pose
-        R = rot_z(yaw)
+        p.changeDynamics(self.table, -1, lateralFriction=table_friction)
         with tempfile.TemporaryDirectory() as tmp:
-            path = Path(tmp) / "letter.urdf"
-            path.write_text(letter.urdf())
-            base = np.array([x, y, 0.0]) + R @ letter.centres[0]
-            self.body = p.loadURDF(str(path), base.tolist(), p.getQuaternionFromEuler([0, 0, yaw]))
-        self.com_in_base = letter.com - letter.centres[0]
+            path = Path(tmp) / "object.urdf"
+            path.write_text(urdf)
+            # without the flag pybullet recomputes each link's inertia from its collision shape (for
+            # a cube the same as the URDF's; for a cylinder not mujoco's solid-cylinder tensor)
+            flags = {"flags": p.URDF_USE_INERTIA_FROM_FILE} if inertia_from_file else {}
+            self.body = p.loadURDF(str(path), np.asarray(base, float).tolist(),
+                                   p.getQuaternionFromEuler([0, 0, yaw]), **flags)
+        self.com_in_base = np.asarray(com_in_base, float)
         # The settled scene without the gripper; each trial adds a fresh gripper and removes it,
         # so that no gripper contact of one trial reaches the next. Still, pybullet's caches make a
-        # trial's outcome depend slightly on the trials before it in the same LetterSim (measured: the
-        # first trial differs, later repeats agree); a fresh LetterSim replays a sequence exactly.
+        # trial's outcome depend slightly on the trials before it in the same simulator (measured: the
+        # first trial differs, later repeats agree); a fresh one replays a sequence exactly.
         self.state = p.saveState()
         self.gripper = self.constraint = -1
 
@@ -167,3 +172,35 @@ class LetterSim:
 
     def close(self) -> None:
         self.p.disconnect()
+
+
+class LetterSim(BulletSim):
+    """One letter at ``(x, y, yaw)`` on the table (the Letters dataset's simulator)."""
+
+    def __init__(self, letter: Letter, pose: tuple[float, float, float] = (0.0, 0.0, 0.0),
+                 camera: OverheadCamera | None = None, finger_force: float = FINGER_FORCE) -> None:
+        self.letter = letter
+        x, y, yaw = pose
+        base = np.array([x, y, 0.0]) + rot_z(yaw) @ letter.centres[0]
+        super().__init__(letter.urdf(), base, yaw, letter.com - letter.centres[0], camera, finger_force)
+
+
+class BulletBottleSim(BulletSim):
+    """A Bottle at ``(x, y, yaw)`` on the table in pybullet, as `mujoco_gripper.BottleSim` builds it in
+    mujoco: the same cylinders, masses (density times volume) and inertias, and the same frictions.
+    mujoco gives a bottle contact the bottle's friction (its geoms have priority). pybullet multiplies
+    sliding coefficients, and combines spinning and rolling ones as ``s_a * mu_b + s_b * mu_a``
+    (Bullet's `btManifoldResult`): so the table and the fingers have sliding friction 1 and no
+    spinning or rolling friction, and the bottle's links carry mujoco's three coefficients (sliding
+    ``mu``, torsional ``mu * TORSION``, rolling 1e-4), which each contact then uses unchanged.
+    (Spinning friction 1 on the fingers would give a torsional coefficient of about ``mu``, 100x
+    mujoco's, and lift nearly every grasp: measured.)"""
+
+    def __init__(self, bottle: Bottle, pose: tuple[float, float, float] = (0.0, 0.0, 0.0),
+                 camera: OverheadCamera | None = None, finger_force: float = FINGER_FORCE) -> None:
+        self.bottle = bottle
+        x, y, yaw = pose
+        root = np.array([bottle.x[0], 0.0, bottle.axis_height])
+        base = np.array([x, y, 0.0]) + rot_z(yaw) @ root
+        super().__init__(bottle.urdf(), base, yaw, bottle.com - root, camera, finger_force,
+                         table_friction=1.0, inertia_from_file=True)
