@@ -26,10 +26,16 @@ from baselines.api import float32
 
 
 def _squared_distances(x: Tensor, c: Tensor) -> Tensor:
-    """(B, N, D), (B, M, D) -> (B, N, M) squared Euclidean distances, clamped at 0."""
-    return (x.pow(2).sum(-1, keepdim=True) - 2 * x @ c.transpose(1, 2) + c.pow(2).sum(-1)[:, None]).clamp_min(
-        0
-    )
+    """(B, N, D), (B, M, D) -> (B, N, M) squared Euclidean distances, clamped at 0.
+
+    Written for memory, which mean-shift's seeds x pixels matrices dominate: the norms by a reduction
+    (``x.pow(2).sum(-1)`` made a (B, N, D) temporary) and the sum in place on the product, so that
+    at most two (B, N, M) tensors are alive (`mvbench perf --case slots`: mean-shift, 20 seeds, 256
+    px, 13.3 -> 10.3 MiB per image)."""
+    d = (x @ c.transpose(1, 2)).mul_(-2)  # the product is not saved for its backward: in place is safe
+    d = d.add_(torch.linalg.vector_norm(x, dim=-1).square()[..., None])
+    d = d.add_(torch.linalg.vector_norm(c, dim=-1).square()[:, None])
+    return d.clamp_min(0)  # not in place: its backward needs the unclamped values
 
 
 def farthest_points(x: Tensor, m: int, generator: torch.Generator | None = None) -> Tensor:

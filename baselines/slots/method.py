@@ -33,9 +33,10 @@ COMMON_DEFAULTS: dict[str, Any] = {
     "seeds": 20,  # mean-shift starts
     # mean-shift's Gaussian bandwidth and merge radius, in feature units, by the thesis' rule: at
     # initialisation the slot count varies and sits at neither 1 nor 20 (scripts/
-    # slots_meanshift_bandwidth.py on dsprites small: 9-15 slots, mean 11.6, over 64 train images)
-    "sigma": 0.1,
-    "epsilon": 0.05,
+    # slots_meanshift_bandwidth.py --images 64 on dsprites small, Glorot weights, feature std 0.80:
+    # 8-18 slots, mean 12.6, none at 1 or 20)
+    "sigma": 0.15,
+    "epsilon": 1.0,
 }
 COMMON_RULES: dict[str, Rule] = {
     "slots": AT_LEAST_ONE,

@@ -7,6 +7,12 @@ decoder that broadcasts each slot onto an (H/8, W/8) grid and upsamples it with 
 transposed convolutions, then one convolution to RGB and alpha (the paper's CLEVR decoder
 broadcasts to 8x8 and upsamples four times for 128 px; its Multi-dSprites one broadcasts at full
 resolution).
+
+Weights start as in the reference implementation (TensorFlow/Keras defaults: Glorot-uniform kernels,
+zero biases; `glorot_`), not torch's defaults: those shrink the signal about 2.5x per ReLU layer, so
+that after four convolutions the image's colour was about 1/20 of the positional embedding added to
+it, and Slot Attention sat for hundreds of steps at the reconstruction of a per-image grey
+(scripts/slots_learnability.py; leaderboard/chapter6.md).
 """
 
 from __future__ import annotations
@@ -18,8 +24,19 @@ UPSAMPLINGS = 3  # the decoder's stride-2 layers: images must be a multiple of 8
 KERNEL = 3
 
 
+def glorot_(module: nn.Module) -> nn.Module:
+    """Glorot-uniform weights and zero biases for every linear and (transposed) convolution layer of
+    ``module`` (Keras' defaults, which the reference Slot Attention uses); returns ``module``."""
+    for layer in module.modules():
+        if isinstance(layer, (nn.Linear, nn.Conv2d, nn.ConvTranspose2d)):
+            nn.init.xavier_uniform_(layer.weight)
+            if layer.bias is not None:
+                nn.init.zeros_(layer.bias)
+    return module
+
+
 def mlp(inputs: int, hidden: int, outputs: int) -> nn.Sequential:
-    return nn.Sequential(nn.Linear(inputs, hidden), nn.ReLU(), nn.Linear(hidden, outputs))
+    return glorot_(nn.Sequential(nn.Linear(inputs, hidden), nn.ReLU(), nn.Linear(hidden, outputs)))
 
 
 def grid(h: int, w: int, device: torch.device | str = "cpu") -> Tensor:
@@ -35,7 +52,7 @@ class SoftPosition(nn.Module):
 
     def __init__(self, channels: int) -> None:
         super().__init__()
-        self.proj = nn.Linear(4, channels)
+        self.proj = glorot_(nn.Linear(4, channels))
 
     def forward(self, x: Tensor) -> Tensor:
         # contiguous NCHW: the permuted grid would make the sum channels-last, and torch's CPU
@@ -51,7 +68,7 @@ class Encoder(nn.Module):
         layers: list[nn.Module] = []
         for i in range(4):
             layers += [nn.Conv2d(3 if i == 0 else width, width, KERNEL, padding=KERNEL // 2), nn.ReLU()]
-        self.cnn = nn.Sequential(*layers)
+        self.cnn = glorot_(nn.Sequential(*layers))
         self.position = SoftPosition(width)
         self.norm = nn.LayerNorm(width)
         self.head = mlp(width, width, dim)
@@ -71,7 +88,7 @@ class BroadcastDecoder(nn.Module):
         for i in range(UPSAMPLINGS):
             layers += [nn.ConvTranspose2d(dim if i == 0 else width, width, 4, stride=2, padding=1), nn.ReLU()]
         layers.append(nn.Conv2d(width, channels, KERNEL, padding=KERNEL // 2))
-        self.net = nn.Sequential(*layers)
+        self.net = glorot_(nn.Sequential(*layers))
 
     def forward(self, slots: Tensor, size: tuple[int, int]) -> Tensor:
         b, s, d = slots.shape

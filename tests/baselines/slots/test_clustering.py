@@ -87,3 +87,13 @@ def test_connected_components_follow_chains_shorter_than_epsilon():
     assert connected_components(points, 1.0).tolist() == [[0, 0, 0, 3]]
     centres, valid = merge(points, connected_components(points, 1.0))
     assert centres[0, :, 0].tolist() == pytest.approx([0.8, 5.0]) and valid.tolist() == [[True, True]]
+
+
+def test_squared_distances_match_the_definition_with_their_gradients():
+    from baselines.slots.clustering import _squared_distances
+
+    x = torch.randn(2, 30, 5, dtype=torch.float64, requires_grad=True)
+    c = torch.randn(2, 4, 5, dtype=torch.float64, requires_grad=True)
+    direct = ((x[:, :, None] - c[:, None]) ** 2).sum(-1)
+    assert torch.allclose(_squared_distances(x, c), direct)
+    assert torch.autograd.gradcheck(_squared_distances, (x, c))
