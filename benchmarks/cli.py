@@ -237,7 +237,7 @@ def build_parser() -> argparse.ArgumentParser:
                    help="continue from the last checkpoint (a finished run is left as it is)")
     p.add_argument("--save-predictions", action="store_true",
                    help="also write the test splits' predictions beside the record, in the submission "
-                        "format of the kind (seed-N.predictions.jsonl or .csv: docs/submit.md)")
+                        "format of the kind (seed-N.predictions.jsonl, .csv or .parquet: docs/submit.md)")
     p.add_argument("--quiet", action="store_true")
     p.set_defaults(func=cmd_run)
 
@@ -247,7 +247,8 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--strict", action="store_true", help="exit 1 if any record was rejected")
     p.set_defaults(func=cmd_report)
     p = sub.add_parser("submit", help="score a predictions file on the pinned test splits, write a record")
-    p.add_argument("predictions", help="a BOP results CSV (pose) or a JSON Lines file (docs/submit.md)")
+    p.add_argument("predictions", help="a BOP results CSV (pose), a Parquet file of PNG masks (discovery) "
+                                       "or a JSON Lines file (regression, grasp: docs/submit.md)")
     p.add_argument("--dataset", required=True, help="the benchmark dataset the predictions are for")
     p.add_argument("--preset", default="tiny", choices=("tiny", "small", "paper"))
     p.add_argument("--method", default="submission", help="the record's method name (default: submission)")

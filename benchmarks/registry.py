@@ -163,6 +163,9 @@ for _name, _ref, _extra in (("gaml", "baselines.gaml.method:GAML", {}),
 # dexnet-homogeneous --dataset letters-homogeneous --eval-dataset letters` tests it on the
 # heterogeneous objects.
 GRASP_METRICS = ("grasp_error_rate", "grasp_accuracy", "grasp_accuracy_accumulated")
+# Bottles can be rebuilt in pybullet (generators.physics.engines): their closed loop also runs there,
+# the model trained on mujoco's trials (cross-simulator transfer, the thesis' sim-to-real analogue)
+_GRASP_CROSS = {"letters": {}, "bottles": {"cross_engine": "pybullet"}}
 _GRASP_TINY = {"letters": "2aa5b6e49fcd9beb3b1842f1a6161ac2263f8ba159aa3457b7900374aade3741",
                "bottles": "d0596b2132d7fa88a20c99aa5a8ce15fa80e2728b449a67922e83b46b6abe804",
                "letters-homogeneous": "5b72fce6086f0a1f19c88ac054ea1c0ea541c074a503e37f874aed6dbcad380b",
@@ -176,9 +179,11 @@ _GRASP_SMALL = {"letters": "64523d2e4f82422f0a84c691f99eab1ab56c8673d1a60316c796
 for _recipe in ("letters", "bottles"):
     for _name, _config in ((_recipe, {}), (f"{_recipe}-homogeneous", {"homogeneous": True})):
         DATASETS.register(_name, BenchmarkDataset(
-            _name, _recipe, inputs=("depth",), label="success", label_kind="binary", metrics=GRASP_METRICS,
+            _name, _recipe, inputs=("depth",), label="success", label_kind="binary",
+            metrics=GRASP_METRICS + (("grasp_accuracy_cross", "grasp_accuracy_cross_accumulated")
+                                     if _GRASP_CROSS[_recipe] else ()),
             headline="grasp_error_rate", config=_config, kind="grasp", context_range=(0, 15), eval_context=10,
-            targets=15, tasks_per_batch=10,
+            targets=15, tasks_per_batch=10, options=_GRASP_CROSS[_recipe],
             fingerprints={"tiny": _GRASP_TINY[_name], "small": _GRASP_SMALL[_name]}))
 GRASP = ("letters", "bottles")
 _GRASP_SMOKE = {"width": 4, "hidden": 16}
@@ -238,6 +243,34 @@ for _name, _ref, _inits in (("slot-attention", "baselines.slots.slot_attention:S
         # small: about 20 minutes a run on the shared 2-core EPYC (benchmarks/PERF.md, "Object discovery")
         preset_steps={"tiny": 20, "small": 250 if _name == "iodine" else 800}, variants={"init": _inits}))
 
+
+# The few-shot pose benchmarks (chapter 5, benchmarks/fewshot) on the MCMS data the pose sets use (the
+# same recipe configs, so the same folders and pinned fingerprints): pbr for LineMOD (clutter),
+# occlusion for LineMOD-Occlusion and HomebrewedDB, toy for FewSOL (8 references, 1 query per object).
+# A test object's references are its images in scenes other than its queries' (as the queried object
+# or one of the other four); at small an object has about 40-60 of them, so Gen6D's 64 FPS references
+# need a recipe that gives test objects more images (not done yet: issue #29).
+FEWSHOT_METRICS = ("add_or_add_s_acc_0.1", "add_acc_0.1", "add_s_acc_0.1", "add_s_acc_0.3", "add", "add_s",
+                   "add_or_add_s", "ari", "latency_s", "latency_segmentation_s", "latency_adaptation_s",
+                   "latency_registration_s", "latency_refinement_s")
+for _variant, _config, _options in (("pbr", {"variant": "pbr"}, {}),
+                                    ("occlusion", {"occlusion": 0.2}, {}),
+                                    ("toy", {"variant": "toy"}, {"max_queries": 1, "default_references": 8})):
+    DATASETS.register(f"fewshot-{_variant}", BenchmarkDataset(
+        f"fewshot-{_variant}", "mcms", inputs=("image", "depth"), label="R", label_kind="vector",
+        metrics=FEWSHOT_METRICS, headline="add_or_add_s_acc_0.1", tiebreak="add_or_add_s", config=_config,
+        kind="fewshot-pose", options=_options,
+        fingerprints={"tiny": _MCMS_TINY[_variant], **_MCMS_SMALL.get(_variant, {})}))
+FEWSHOT = ("fewshot-pbr", "fewshot-occlusion", "fewshot-toy")
+# steps: the base segmentor's training (cached by its fingerprint: every SA6D run and ablation reuses it)
+_SA6D_SMOKE = {"width": 4, "dim": 4, "max_iterations": 2}
+METHODS.register("sa6d", MethodEntry(
+    "sa6d", "baselines.sa6d.method:SA6D", datasets=(), kinds=("fewshot-pose",), smoke=_SA6D_SMOKE,
+    steps=2000, preset_steps={"tiny": 2}, default_datasets=FEWSHOT[:1],
+    variants={"ablation": ("none", "no-rpm", "no-rfm", "icp-only")}))
+METHODS.register("gen6d-like", MethodEntry(
+    "gen6d-like", "baselines.sa6d.method:Gen6DLike", datasets=(), kinds=("fewshot-pose",), steps=1,
+    default_datasets=FEWSHOT[:1]))
 
 def methods_for(dataset: str) -> list[str]:
     """The methods registered for ``dataset``, by name or by its task kind."""

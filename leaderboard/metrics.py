@@ -15,7 +15,8 @@ NaN and ±inf are rejected for every metric, even where the metric can take them
 identical images is +inf; the ARI of an image without foreground is NaN): the task that averages
 such values must decide what to record (cap, skip, or report the count), not the table.
 
-Units: metres, pixels, degrees (tables only), decibels, nats; ``fraction`` for accuracies and rates
+Units: metres, pixels, degrees (tables only), decibels, nats, seconds (latency); ``fraction`` for
+accuracies and rates
 in [0, 1]; ``score`` for dimensionless scores and losses.
 """
 
@@ -34,7 +35,7 @@ class Metric:
     higher_is_better: bool
     low: float
     high: float
-    unit: str  # metres | pixels | degrees | decibels | nats | fraction | score
+    unit: str  # metres | pixels | degrees | decibels | nats | seconds | fraction | score
 
     def __post_init__(self) -> None:
         if not self.low < self.high:
@@ -96,6 +97,14 @@ _DECLARED = (
     Metric("grasp_error_rate", False, 0, 1, "fraction"),
     Metric("grasp_accuracy", True, 0, 1, "fraction"),
     Metric("grasp_accuracy_accumulated", True, 0, 1, "fraction"),  # closed loop, accumulated context
+    Metric("grasp_accuracy_cross", True, 0, 1, "fraction"),  # closed loop executed in another simulator
+    Metric("grasp_accuracy_cross_accumulated", True, 0, 1, "fraction"),  # ... with an accumulated context
+    # latency per query image (few-shot pose: in all and per stage), wall-clock seconds
+    Metric("latency_s", False, 0, INF, "seconds"),
+    Metric("latency_segmentation_s", False, 0, INF, "seconds"),
+    Metric("latency_adaptation_s", False, 0, INF, "seconds"),
+    Metric("latency_registration_s", False, 0, INF, "seconds"),
+    Metric("latency_refinement_s", False, 0, INF, "seconds"),
 )
 
 METRICS: dict[str, Metric] = {m.name: m for m in _DECLARED}

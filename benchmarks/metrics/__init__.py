@@ -15,7 +15,7 @@ degrees where a name says ``_deg`` (tables only; functions elsewhere use radians
 - ``angles``: the thesis' azimuth error, cosine-sine and quaternion losses, quaternions.
 - ``positions``: pixel error. ``clustering``: ARI, fg-ARI and clustering indices.
 - ``images``: PSNR, SSIM. ``slots``: the slot count of discovery predictions.
-- ``grasping``: grasp error rate and grasp accuracy.
+- ``grasping``: grasp error rate and grasp accuracy. ``latency``: seconds per query.
 """
 
 from __future__ import annotations
@@ -71,6 +71,14 @@ _TABLE: dict[str, str] = {
     "grasp_error_rate": "grasping:grasp_error_rate",
     "grasp_accuracy": "grasping:grasp_accuracy",
     "grasp_accuracy_accumulated": "grasping:grasp_accuracy",  # the closed loop with an accumulated context
+    "grasp_accuracy_cross": "grasping:grasp_accuracy",  # the closed loop executed in another simulator
+    "grasp_accuracy_cross_accumulated": "grasping:grasp_accuracy",
+    # latency per query image, seconds (few-shot pose: in all and per stage)
+    "latency_s": "latency:mean_seconds",
+    "latency_segmentation_s": "latency:mean_seconds",
+    "latency_adaptation_s": "latency:mean_seconds",
+    "latency_registration_s": "latency:mean_seconds",
+    "latency_refinement_s": "latency:mean_seconds",
 }
 
 # a KeyError here is a metric without a declared direction and range

@@ -7,7 +7,8 @@ of the training draws (mean 7.5), so methods whose cost grows with K (IGML) are 
 
 Closed loop: `benchmarks.grasp.closed_loop` with an untrained DexNet on test objects: per trial,
 20 candidates cropped and scored, the best executed in the object's simulator (pybullet for
-Letters, mujoco for Bottles), both context modes; building each simulator is included.
+Letters, mujoco for Bottles) and, for Bottles, in pybullet too (the cross-engine closed loop, the
+grasp option ``cross_engine``), both context modes; building each simulator is included.
 """
 
 from __future__ import annotations
@@ -53,11 +54,12 @@ def run(quick: bool = False) -> list[Figure]:
         out.append(Figure(case, "training", steps * len(batch.target_z) / seconds, "tasks/s"))
     objects = 1 if quick else 4
     dexnet = resolve(ENTRIES.get("dexnet").ref)(task.spec, {}, 0, "cpu")
-    for name, engine in (("letters", "pybullet"), ("bottles", "mujoco")):
+    for name, engine, cross in (("letters", "pybullet", None), ("bottles", "mujoco", None),
+                                ("bottles", "pybullet", "pybullet")):
         loop = run_closed_loop(dexnet, tasks[name].indexes["test_cc"], 5, 20, "cpu",
-                               tasks=list(range(objects)))
+                               tasks=list(range(objects)), engine=cross)
         trials = sum(o.size for o in loop.outcomes.values())
-        case = (f"closed loop, {name} ({engine}), {objects} objects x {trials // objects} trials, "
-                "20 candidates")
+        case = (f"closed loop, {name} ({engine}{', cross-engine' if cross else ''}), {objects} objects x "
+                f"{trials // objects} trials, 20 candidates")
         out.append(Figure(case, "trials", trials / loop.seconds, "trials/s"))
     return out

@@ -160,6 +160,8 @@ def _pairs() -> list[tuple[str, str]]:
             continue
         if DATASETS.get(d).kind == "pose" and d != "mcms-occlusion":
             methods = methods[:1]
+        if DATASETS.get(d).kind == "fewshot-pose" and d != "fewshot-pbr":  # the same, for chapter 5
+            methods = methods[:1]
         pairs += [(m, d) for m in methods]
     return pairs
 

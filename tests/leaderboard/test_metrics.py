@@ -58,5 +58,5 @@ def test_range_texts_and_empty_ranges():
 
 def test_every_declaration_names_a_known_unit():
     assert {m.unit for m in METRICS.values()} <= {"metres", "pixels", "degrees", "decibels", "nats",
-                                                 "fraction", "score"}
+                                                 "seconds", "fraction", "score"}
     assert all(m.low == 0 and m.high == 1 for m in METRICS.values() if m.unit == "fraction")
