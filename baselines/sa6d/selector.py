@@ -168,8 +168,9 @@ def detect(image: np.ndarray, ref_crops: np.ndarray) -> tuple[float, float, floa
         scale = CROP / s
         small = _resize(image, max(CROP, round(w * scale)), max(CROP, round(h * scale)))
         response = _match(small, picks)  # (templates, y, x)
-        _, y, x = np.unravel_index(np.argmax(response), response.shape)
-        top = response.max()
+        best_at = int(np.argmax(response))
+        _, y, x = np.unravel_index(best_at, response.shape)
+        top = response.flat[best_at]
         if top > best[0]:
             best = (top, (x + CROP / 2) / scale, (y + CROP / 2) / scale, s)
     return best[1], best[2], best[3]

@@ -16,7 +16,7 @@ import numpy as np
 from baselines.sa6d.batches import FewShotEpisode, SegmentationBatch
 from baselines.sa6d.clouds import xyz_map
 from benchmarks.fewshot import protocol
-from benchmarks.pose.episodes import MODEL_POINTS
+from benchmarks.pose.episodes import ModelInfo, model_info
 from benchmarks.sampling import eval_rng
 from generators import media
 from generators.dataset import Dataset
@@ -34,13 +34,6 @@ class Draw:
     references: np.ndarray  # (M,) rows
     reference_slots: np.ndarray  # (M,) the object's slot in each reference row
     available: int  # reference images it has (its images in scenes other than its queries')
-
-
-@dataclass(frozen=True)
-class Model:
-    points: np.ndarray  # (P, 3) object frame, metres
-    diameter: float
-    symmetric: bool
 
 
 class FewShotIndex:
@@ -78,7 +71,7 @@ class FewShotIndex:
                                                        float(diameters[row][slot])))
         self.query_scenes, self.max_queries = query_scenes, max_queries
         self._shows = [np.asarray(s, np.int64).reshape(-1, 2) for s in shows]
-        self._models: dict[int, Model] = {}
+        self._models: dict[int, ModelInfo] = {}
         first = dataset.get(split, 0, ["image"])["image"]
         self.size = (first.shape[1], first.shape[0])
 
@@ -132,14 +125,9 @@ class FewShotIndex:
             query_rgb=np.stack([q[0] for q in queries]), query_depth=np.stack([q[1] for q in queries]),
             query_K=self.K[draw.queries], diameter=self.model(task).diameter)
 
-    def model(self, task: int) -> Model:
+    def model(self, task: int) -> ModelInfo:
         if task not in self._models:
-            mesh, symmetry, diameter = self._model_args[task]
-            vertices = np.asarray(self.dataset.mesh(mesh).vertices)
-            if len(vertices) > MODEL_POINTS:
-                pick = np.random.default_rng(0).choice(len(vertices), MODEL_POINTS, replace=False)
-                vertices = vertices[np.sort(pick)]
-            self._models[task] = Model(vertices, diameter, symmetry != "none")
+            self._models[task] = model_info(self.dataset, *self._model_args[task])
         return self._models[task]
 
     def segmentation_batch(self, rows: np.ndarray) -> SegmentationBatch:

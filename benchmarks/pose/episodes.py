@@ -66,6 +66,16 @@ class ModelInfo:
     symmetric: bool
 
 
+def model_info(dataset: Dataset, reference: str, symmetry: str, diameter: float) -> ModelInfo:
+    """An object's ADD model: its stored mesh's vertices (the dataset's own, at most ``MODEL_POINTS``
+    of them, a fixed subsample), its diameter and whether its symmetry tag is other than "none"."""
+    vertices = np.asarray(dataset.mesh(reference).vertices)
+    if len(vertices) > MODEL_POINTS:
+        pick = np.random.default_rng(0).choice(len(vertices), MODEL_POINTS, replace=False)
+        vertices = vertices[np.sort(pick)]
+    return ModelInfo(vertices, float(diameter), symmetry != "none")
+
+
 class PoseIndex:
     """One MCMS split grouped into tasks (one per queried object), media held undecoded."""
 
@@ -124,11 +134,7 @@ class PoseIndex:
         key = self.task_keys[task]
         if key not in self._models:
             reference, _, symmetry, diameter = self._model_args[key]
-            vertices = np.asarray(self._dataset.mesh(reference).vertices)  # the dataset's own mesh
-            if len(vertices) > MODEL_POINTS:
-                pick = np.random.default_rng(0).choice(len(vertices), MODEL_POINTS, replace=False)
-                vertices = vertices[np.sort(pick)]
-            self._models[key] = ModelInfo(vertices, float(diameter), symmetry != "none")
+            self._models[key] = model_info(self._dataset, reference, symmetry, diameter)
         return self._models[key]
 
     def decoded(self, row: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:

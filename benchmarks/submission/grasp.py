@@ -29,7 +29,7 @@ from benchmarks.metrics import HIGHER_IS_BETTER
 from benchmarks.metrics.grasping import grasp_error_rate
 from benchmarks.registry import BenchmarkDataset
 from benchmarks.submission import Scored, jsonl
-from benchmarks.submission.checks import check_ids, finite_numbers, refuse
+from benchmarks.submission.checks import finite_numbers, refuse
 from benchmarks.task import TEST_SPLITS, Plan
 from generators.dataset import Dataset
 from leaderboard.files import write_atomic
@@ -56,15 +56,8 @@ class GraspPredictions:
 
     @staticmethod
     def write(task: Any, dataset: Dataset, path: Path) -> None:
-        entries = []
-        for split in TEST_SPLITS:
-            if split not in task.predictions:
-                continue
-            for (draw, sample, j, context), score in zip(episodes(task, split), task.predictions[split],
-                                                         strict=True):
-                entries.append({"split": split, "draw": draw, "sample": sample, "target": j,
-                                "context": context, "score": float(score)})
-        write_atomic(path, jsonl.write_lines(jsonl.header("grasp", task.bench, dataset), entries))
+        lines = jsonl.entries(task.predictions, lambda split: episodes(task, split), "score", float)
+        write_atomic(path, jsonl.write_lines(jsonl.header("grasp", task.bench, dataset), lines))
 
     @staticmethod
     def score(path: Path, bench: BenchmarkDataset, dataset: Dataset, fingerprint: str | None) -> Scored:
@@ -72,16 +65,11 @@ class GraspPredictions:
         task = GraspTask(bench, dataset, Plan())  # the kind's own indexes and evaluation K
         splits = [s for s in TEST_SPLITS if s in task.indexes]
         pinned = {s: episodes(task, s) for s in splits}
-        check_ids(path, map(jsonl.key, rows),
-                  ((s, d, sample, j) for s in splits for d, sample, j, _ in pinned[s]),
-                  "(split, draw, sample, target)")
-        by_key = {jsonl.key(r): r for r in rows}
+        found = jsonl.pinned_entries(path, rows, pinned)
         metrics = {}
         for s in splits:
             scores = np.empty(len(pinned[s]), np.float32)
-            for i, (draw, sample, j, context) in enumerate(pinned[s]):
-                entry = by_key[(s, draw, sample, j)]
-                where = jsonl.check_context(path, entry, context)
+            for i, (entry, where) in enumerate(found[s]):
                 if isinstance(entry["score"], bool) or not isinstance(entry["score"], int | float):
                     raise refuse(path, f"{where}: score {entry['score']!r} is not a number")
                 (value,) = finite_numbers(path, f"{where} score", [entry["score"]], 1)

@@ -8,15 +8,45 @@ a JSON object with exactly the format's fields: ``split`` (a string), ``draw``, 
 from __future__ import annotations
 
 import json
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from pathlib import Path
 from typing import Any
 
 from benchmarks.registry import BenchmarkDataset
-from benchmarks.submission.checks import FORMAT, check_header, refuse
+from benchmarks.submission.checks import FORMAT, check_header, check_ids, refuse
+from benchmarks.task import TEST_SPLITS
 from generators.dataset import Dataset
 
 ID = ("split", "draw", "sample", "target")
+Episode = tuple[int, int, int, list[int]]  # (draw, sample, target, context rows) of one scored target
+
+
+def entries(predictions: dict[str, Any], episodes_of: Callable[[str], list[Episode]], field: str,
+            encode: Callable[[Any], Any]) -> list[dict[str, Any]]:
+    """The lines of a run's test predictions (split -> one per episode target, in scoring order),
+    each split's episodes from ``episodes_of``, the value under ``field`` as ``encode`` writes it."""
+    out = []
+    for split in TEST_SPLITS:
+        if split in predictions:
+            for (draw, sample, j, context), value in zip(episodes_of(split), predictions[split], strict=True):
+                out.append({"split": split, "draw": draw, "sample": sample, "target": j, "context": context,
+                            field: encode(value)})
+    return out
+
+
+def pinned_entries(path: Path, rows: list[dict[str, Any]], episodes: dict[str, list[Episode]]
+                   ) -> dict[str, list[tuple[dict[str, Any], str]]]:
+    """Each split's entries in the pinned episodes' order, with each one's place in words: refused
+    unless the ids are exactly the episodes' (none missing, duplicate or unknown) and each entry
+    was predicted from its episode's contexts."""
+    ids = ((s, draw, sample, j) for s, eps in episodes.items() for draw, sample, j, _ in eps)
+    check_ids(path, map(key, rows), ids, "(split, draw, sample, target)")
+    by_key = {key(r): r for r in rows}
+    out = {}
+    for s, eps in episodes.items():
+        found = [by_key[(s, draw, sample, j)] for draw, sample, j, _ in eps]
+        out[s] = [(e, check_context(path, e, eps[i][3])) for i, e in enumerate(found)]
+    return out
 
 
 def header(kind: str, bench: BenchmarkDataset, dataset: Dataset) -> dict[str, Any]:

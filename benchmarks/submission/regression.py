@@ -24,7 +24,7 @@ from benchmarks.registry import BenchmarkDataset
 from benchmarks.regression.episodes import eval_rows
 from benchmarks.regression.task import score
 from benchmarks.submission import Scored, jsonl
-from benchmarks.submission.checks import check_ids, finite_numbers
+from benchmarks.submission.checks import finite_numbers
 from benchmarks.task import TEST_SPLITS
 from benchmarks.task_index import TaskIndex
 from generators.dataset import Dataset
@@ -49,16 +49,9 @@ class RegressionPredictions:
 
     @staticmethod
     def write(task: Any, dataset: Dataset, path: Path) -> None:
-        entries = []
-        for split in TEST_SPLITS:
-            if split not in task.predictions:
-                continue
-            preds = task.predictions[split]
-            for (draw, sample, j, context), pred in zip(episodes(task.indexes[split], task.bench), preds,
-                                                        strict=True):
-                entries.append({"split": split, "draw": draw, "sample": sample, "target": j,
-                                "context": context, "prediction": [float(v) for v in pred]})
-        write_atomic(path, jsonl.write_lines(jsonl.header("regression", task.bench, dataset), entries))
+        lines = jsonl.entries(task.predictions, lambda split: episodes(task.indexes[split], task.bench),
+                              "prediction", lambda pred: [float(v) for v in pred])
+        write_atomic(path, jsonl.write_lines(jsonl.header("regression", task.bench, dataset), lines))
 
     @staticmethod
     def score(path: Path, bench: BenchmarkDataset, dataset: Dataset, fingerprint: str | None) -> Scored:
@@ -66,17 +59,12 @@ class RegressionPredictions:
         splits = [s for s in TEST_SPLITS if s in dataset.splits]
         indexes = {s: TaskIndex(dataset, s, bench.inputs, bench.label, bench.task_key) for s in splits}
         pinned = {s: episodes(indexes[s], bench) for s in splits}
-        check_ids(path, map(jsonl.key, rows),
-                  ((s, d, sample, j) for s in splits for d, sample, j, _ in pinned[s]),
-                  "(split, draw, sample, target)")
-        by_key = {jsonl.key(r): r for r in rows}
+        found = jsonl.pinned_entries(path, rows, pinned)
         dim = indexes[splits[0]].labels.shape[1]
         metrics = {}
         for s in splits:
             preds = np.empty((len(pinned[s]), dim), np.float32)
-            for i, (draw, sample, j, context) in enumerate(pinned[s]):
-                entry = by_key[(s, draw, sample, j)]
-                where = jsonl.check_context(path, entry, context)
+            for i, (entry, where) in enumerate(found[s]):
                 preds[i] = finite_numbers(path, f"{where} prediction", entry["prediction"], dim)
             labels = indexes[s].labels[[sample for _, sample, _, _ in pinned[s]]]
             metrics[s] = score(bench, preds, labels)
