@@ -246,10 +246,10 @@ def _chapter_groups(tables: list[Table]) -> list[tuple[str, str | None, list[Tab
     """(title, write-up page, tables) per thesis chapter in order, then the tables of no chapter."""
     groups = []
     for chapter in chapters():
-        having = [t for t in tables if t.recipe in chapter.recipes]
+        having = [t for t in tables if chapter_of(t.dataset) == chapter]
         if having:
             groups.append((chapter.title, chapter.page, having))
-    rest = [t for t in tables if chapter_of(t.recipe) is None]
+    rest = [t for t in tables if chapter_of(t.dataset) is None]
     if rest:
         groups.append(("Other benchmarks", None, rest))
     return groups

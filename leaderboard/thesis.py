@@ -3,7 +3,8 @@
 A table row gets the thesis' number where the file has one for (table, row): the table is the
 leaderboard's (a benchmark dataset, or ``train->test``), the row a record label. Each number is the
 text the thesis prints (its scale and units, ``metric``) with the table it comes from (``source``).
-The chapters map recipes to the thesis chapter and its write-up page in ``leaderboard/``.
+The chapters map benchmark datasets (a table's training dataset) to the thesis chapter and its
+write-up page in ``leaderboard/``: by dataset, not recipe, since chapters 4 and 5 both use MCMS.
 """
 
 from __future__ import annotations
@@ -39,13 +40,13 @@ class Chapter:
     chapter: int
     title: str
     page: str  # the write-up, a file in leaderboard/
-    recipes: tuple[str, ...]
+    datasets: tuple[str, ...]  # benchmark dataset names (the training dataset of a table)
 
 
 @cache
 def _data() -> tuple[tuple[Chapter, ...], dict[tuple[str, str], ThesisNumber]]:
     raw = json.loads(DATA.read_text(encoding="utf-8"))
-    chapters = tuple(Chapter(c["chapter"], c["title"], c["page"], tuple(c["recipes"]))
+    chapters = tuple(Chapter(c["chapter"], c["title"], c["page"], tuple(c["datasets"]))
                      for c in raw["chapters"])
     numbers: dict[tuple[str, str], ThesisNumber] = {}
     for entry in raw["numbers"]:
@@ -67,8 +68,10 @@ def chapters() -> tuple[Chapter, ...]:
     return _data()[0]
 
 
-def chapter_of(recipe: str) -> Chapter | None:
-    return next((c for c in chapters() if recipe in c.recipes), None)
+def chapter_of(table: str) -> Chapter | None:
+    """The chapter of a leaderboard table (a benchmark dataset, or ``train->test``: its training one)."""
+    dataset = table.split("->", 1)[0]
+    return next((c for c in chapters() if dataset in c.datasets), None)
 
 
 def thesis_number(table: str, row: str) -> ThesisNumber | None:

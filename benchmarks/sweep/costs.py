@@ -17,7 +17,7 @@ from dataclasses import dataclass
 class Cost:
     step_seconds: float
     eval_seconds: float
-    cores: int  # of the 2 the run had when measured
+    cores: float  # of the 2 the run had when measured (0.5: four runs sharing them)
 
     def seconds(self, steps: int, start: int = 0) -> float:
         """Wall time of the run from step ``start``, as measured."""
@@ -44,6 +44,15 @@ COSTS: dict[tuple[str, str, str], Cost] = {
     # chapter-4 spec's precision on this CPU; fp32 takes about 1.5x); 7-8 s of final evaluation.
     **{(m, d, "small"): Cost(s, 8, 1) for m, s in (("gaml", 0.21), ("vanilla-ml", 0.22), ("ffb6d-lite", 0.14))
        for d in ("mcms-occlusion", "mcms-pbr")},
+    # The chapter-7 grid's seed-0 runs (PERF.md "Chapter-7 grid", 2026-12-21, Zen 5 VM): four
+    # single-threaded runs on the 2 cores (two grasp runs beside two chapter-3 runs), fp32; the
+    # evaluation holds the closed loop (3,000 executed grasps on Letters, 2,640 on Bottles).
+    **{(m, d, "small"): Cost(s, e, 0.5) for m, d, s, e in (
+        ("condex", "letters", 0.159, 184), ("dexnet", "letters", 0.184, 172), ("igml", "letters", 0.281, 253),
+        ("random", "letters", 0.0, 151), ("condex", "bottles", 0.184, 133), ("dexnet", "bottles", 0.149, 110),
+        ("igml", "bottles", 0.226, 153), ("random", "bottles", 0.0, 84),
+        ("dexnet-homogeneous", "letters-homogeneous", 0.148, 177),
+        ("dexnet-homogeneous", "bottles-homogeneous", 0.146, 118))},
 }
 
 
