@@ -44,7 +44,7 @@ COSTS: dict[tuple[str, str, str], Cost] = {
     # chapter-4 spec's precision on this CPU; fp32 takes about 1.5x); 7-8 s of final evaluation.
     **{(m, d, "small"): Cost(s, 8, 1) for m, s in (("gaml", 0.21), ("vanilla-ml", 0.22), ("ffb6d-lite", 0.14))
        for d in ("mcms-occlusion", "mcms-pbr")},
-    # The chapter-7 grid's seed-0 runs (PERF.md "Chapter-7 grid", 2026-12-21, Zen 5 VM): four
+    # The chapter-7 grid's seed-0 runs (PERF.md "Session 18 grids", 2026-12-21, Zen 5 VM): four
     # single-threaded runs on the 2 cores (two grasp runs beside two chapter-3 runs), fp32; the
     # evaluation holds the closed loop (3,000 executed grasps on Letters, 2,640 on Bottles).
     **{(m, d, "small"): Cost(s, e, 0.5) for m, d, s, e in (
