@@ -26,6 +26,7 @@ class BenchmarkDataset:
     headline: str
     fingerprints: dict[str, str] = field(default_factory=dict)  # preset -> pinned fingerprint
     config: dict[str, Any] = field(default_factory=dict)  # recipe fields beyond the preset
+    preset_config: dict[str, dict[str, Any]] = field(default_factory=dict)  # preset -> more such fields
     label_period: float | None = None
     task_key: tuple[str, ...] = ("category", "object")  # a task is one object
     context_range: tuple[int, int] = (2, 15)  # K is drawn from this range per training batch
@@ -98,9 +99,9 @@ DATASETS.register("pascal1d", BenchmarkDataset(
 # iteration; 4 here, for a CPU (see benchmarks/PERF.md).
 POSE_METRICS = ("add", "add_s", "add_or_add_s", "add_acc_0.1", "add_s_acc_0.1", "add_or_add_s_acc_0.1",
                 "kp_l1")
-_MCMS_TINY = {"occlusion": "d89f45d22ac08bfb10c75b8f0040e2e840097d9eebf78c6f13b77a4c1c205684",
-              "pbr": "e7c6037bd49ec118644332746bce8bb3b9c4327bb24aaa62d8080d357e2b1643",
-              "toy": "5d34b5f204d390137606056809b6546fad4063de1fa74c43b43b6d7a74c84a7d"}
+_MCMS_TINY = {"occlusion": "1c89d52c03c6d5b5553c0bed3e4202db0c1f1b35444c83294fad629cfc8180b8",
+              "pbr": "94db6381b40790e2064a45f6ba74b44f149b99d6bd13f9184fa637d6bf42217a",
+              "toy": "7d75db9dfd76df555baa53c80582bae870e7db3f2243f8fa1e42dd27aae8c262"}
 # MCMS 3.0.0 small, as `mvgen make mcms --occlusion 0.2 --preset small` (and --variant pbr) make it
 # on a fresh clone (generators/portable.py keeps the bytes the same across CPUs).
 _MCMS_SMALL = {"occlusion": {"small": "93d4c6a1eaa819f479b345f7f68eaa9bedac5af36c9a94493dd76db7d6896614"},
@@ -248,19 +249,23 @@ for _name, _ref, _inits in (("slot-attention", "baselines.slots.slot_attention:S
 # same recipe configs, so the same folders and pinned fingerprints): pbr for LineMOD (clutter),
 # occlusion for LineMOD-Occlusion and HomebrewedDB, toy for FewSOL (8 references, 1 query per object).
 # A test object's references are its images in scenes other than its queries' (as the queried object
-# or one of the other four); at small an object has about 40-60 of them, so Gen6D's 64 FPS references
-# need a recipe that gives test objects more images (not done yet: issue #29).
+# or one of the other four). MCMS small gives an object 12 images, 40-60 with the scenes it is one of
+# the other four in, so at small the pbr and occlusion sets give each test object 80 (20 scenes; Gen6D's
+# 64 FPS references), with one test_ic object per training category: a dataset of their own.
 FEWSHOT_METRICS = ("add_or_add_s_acc_0.1", "add_acc_0.1", "add_s_acc_0.1", "add_s_acc_0.3", "add", "add_s",
                    "add_or_add_s", "ari", "latency_s", "latency_segmentation_s", "latency_adaptation_s",
                    "latency_registration_s", "latency_refinement_s")
-for _variant, _config, _options in (("pbr", {"variant": "pbr"}, {}),
-                                    ("occlusion", {"occlusion": 0.2}, {}),
-                                    ("toy", {"variant": "toy"}, {"max_queries": 1, "default_references": 8})):
+_FEWSHOT_SMALL = {"small": {"test_images_per_object": 80, "test_objects": 1}}
+for _variant, _config, _options, _sizes in (
+        ("pbr", {"variant": "pbr"}, {}, _FEWSHOT_SMALL),
+        ("occlusion", {"occlusion": 0.2}, {}, _FEWSHOT_SMALL),
+        ("toy", {"variant": "toy"}, {"max_queries": 1, "default_references": 8}, {})):
     DATASETS.register(f"fewshot-{_variant}", BenchmarkDataset(
         f"fewshot-{_variant}", "mcms", inputs=("image", "depth"), label="R", label_kind="vector",
         metrics=FEWSHOT_METRICS, headline="add_or_add_s_acc_0.1", tiebreak="add_or_add_s", config=_config,
-        kind="fewshot-pose", options=_options,
-        fingerprints={"tiny": _MCMS_TINY[_variant], **_MCMS_SMALL.get(_variant, {})}))
+        preset_config=_sizes, kind="fewshot-pose",
+        options={**_options, "max_references": {"tiny": 2}},  # tests/benchmarks/fewshot checks them
+        fingerprints={"tiny": _MCMS_TINY[_variant], **({} if _sizes else _MCMS_SMALL.get(_variant, {}))}))
 FEWSHOT = ("fewshot-pbr", "fewshot-occlusion", "fewshot-toy")
 # steps: the base segmentor's training (cached by its fingerprint: every SA6D run and ablation reuses it)
 _SA6D_SMOKE = {"width": 4, "dim": 4, "max_iterations": 2}

@@ -96,7 +96,7 @@ def dataset_location(bench: BenchmarkDataset, preset: str) -> tuple[str, Any, An
     from generators.cli_support import default_dataset_dir, recipe_class
 
     recipe = recipe_class(bench.recipe)()
-    config = recipe.Config.preset(preset, **bench.config)
+    config = recipe.Config.preset(preset, **{**bench.config, **bench.preset_config.get(preset, {})})
     name = recipe.dirname(config, preset) + (f"-seed{bench.seed}" if bench.seed else "")
     return default_dataset_dir(name), recipe, config
 
@@ -225,8 +225,12 @@ def prepare(cfg: RunConfig, resume: bool = False) -> Prepared:
     if threads is not None and threads < 1:
         raise UsageError(f"--threads must be at least 1, got {threads}")
     method_class = resolve(entry.ref)
-    plan = task_class.plan(bench, cfg.flags(), steps, method_class.defaults, cfg.hparams)
     eval_bench = DATASETS.get(cfg.eval_dataset) if cfg.eval_dataset else None
+    if eval_bench is not None and eval_bench.kind != bench.kind:
+        raise UsageError(f"--eval-dataset {cfg.eval_dataset} is a {eval_bench.kind} dataset; a run on "
+                         f"{cfg.dataset} evaluates on another {bench.kind} dataset")
+    plan = task_class.plan(bench, cfg.flags(), steps, method_class.defaults, cfg.hparams, cfg.preset,
+                           eval_bench)
     if cfg.save_predictions:
         from benchmarks.submission import FORMATS
 
@@ -235,9 +239,6 @@ def prepare(cfg: RunConfig, resume: bool = False) -> Prepared:
         if cfg.eval_dataset:
             raise UsageError("--save-predictions with --eval-dataset is not supported (a submission is "
                              "scored on its dataset's own test splits)")
-    if eval_bench is not None and eval_bench.kind != bench.kind:
-        raise UsageError(f"--eval-dataset {cfg.eval_dataset} is a {eval_bench.kind} dataset; a run on "
-                         f"{cfg.dataset} evaluates on another {bench.kind} dataset")
     eval_every = cfg.eval_every or max(1, steps // 10)
     if eval_every < 1:
         raise UsageError(f"--eval-every must be at least 1, got {eval_every}")

@@ -59,8 +59,10 @@ class Task(Protocol):
 
     @classmethod
     def plan(cls, bench: BenchmarkDataset, flags: dict[str, bool], steps: int,
-             method_defaults: dict[str, Any], overrides: dict[str, Any]) -> Plan:
-        """The flags checked against what the dataset supports (a `UsageError` otherwise)."""
+             method_defaults: dict[str, Any], overrides: dict[str, Any], preset: str,
+             eval_bench: BenchmarkDataset | None) -> Plan:
+        """The flags checked against what the dataset supports, and every other usage error that
+        needs no data (a `UsageError`); ``eval_bench`` is ``--eval-dataset``'s, if any."""
         ...
 
     def __init__(self, bench: BenchmarkDataset, dataset: Dataset, plan: Plan,

@@ -58,6 +58,8 @@ class DiscoveryTask:
         steps: int,  # noqa: ARG003
         method_defaults: dict[str, Any],
         overrides: dict[str, Any],
+        preset: str,  # noqa: ARG003
+        eval_bench: BenchmarkDataset | None,  # noqa: ARG003
     ) -> Plan:
         options = options_of(DiscoveryTask, bench)
         if options.test_only:

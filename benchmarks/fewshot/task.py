@@ -15,7 +15,7 @@ validations, so the first one's scores stand for the rest.
 from __future__ import annotations
 
 import sys
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from typing import Any, ClassVar
 
 import torch
@@ -43,6 +43,9 @@ class FewShotOptions:
     default_references: int = DEFAULT_REFERENCES  # references=0 means this (or fewer: see above)
     val_objects: int = 4  # val_ic objects scored at each validation
     images_per_step: int = 4  # segmentor training images per step
+    # preset -> the fewest images any test object of the pinned data has outside its query scenes, so
+    # that too many references is refused before the data is made (the run checks it again on the data)
+    max_references: dict[str, int] = field(default_factory=dict)
 
 
 class SegmentorSteps(torch.utils.data.Dataset):
@@ -74,12 +77,19 @@ class FewShotTask:
 
     @classmethod
     def plan(cls, bench: BenchmarkDataset, flags: dict[str, bool], steps: int,
-             method_defaults: dict[str, Any], overrides: dict[str, Any]) -> Plan:
+             method_defaults: dict[str, Any], overrides: dict[str, Any], preset: str,
+             eval_bench: BenchmarkDataset | None) -> Plan:
         plan = no_study_flags(bench, flags)
         hp = {**method_defaults, **overrides}
         if "references" not in hp or "selection" not in hp:
             raise UsageError(f"{bench.name} is a few-shot pose dataset: its methods take the references "
                              "and selection hyperparameters")
+        tests = eval_bench or bench
+        fewest = options_of(FewShotTask, tests).max_references.get(preset)
+        if fewest is not None and isinstance(hp["references"], int) and hp["references"] > fewest:
+            raise UsageError(f"references={hp['references']}: a test object of {tests.name} at {preset} has "
+                             f"only {fewest} images outside its query scenes; {tests.name} at this preset "
+                             f"allows at most {fewest}")
         segmentor = {k: hp[k] for k in segmentor_cache.SEGMENTOR_HPARAMS if k in hp}
         config = {"references_requested": hp["references"], "selection": hp["selection"]}
         if len(segmentor) == len(segmentor_cache.SEGMENTOR_HPARAMS):

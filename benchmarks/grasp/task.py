@@ -72,7 +72,8 @@ class GraspTask:
 
     @classmethod
     def plan(cls, bench: BenchmarkDataset, flags: dict[str, bool], steps: int,  # noqa: ARG003
-             method_defaults: dict[str, Any], overrides: dict[str, Any]) -> Plan:  # noqa: ARG003
+             method_defaults: dict[str, Any], overrides: dict[str, Any],  # noqa: ARG003
+             preset: str, eval_bench: BenchmarkDataset | None) -> Plan:  # noqa: ARG003
         options = options_of(GraspTask, bench)
         if options.cross_engine:
             _check_cross_engine(bench.recipe, options.cross_engine)

@@ -40,7 +40,8 @@ class PoseTask:
 
     @classmethod
     def plan(cls, bench: BenchmarkDataset, flags: dict[str, bool], steps: int,  # noqa: ARG003
-             method_defaults: dict[str, Any], overrides: dict[str, Any]) -> Plan:  # noqa: ARG003
+             method_defaults: dict[str, Any], overrides: dict[str, Any],  # noqa: ARG003
+             preset: str, eval_bench: BenchmarkDataset | None) -> Plan:  # noqa: ARG003
         return no_study_flags(bench, flags)
 
     def __init__(self, bench: BenchmarkDataset, dataset: Dataset, plan: Plan,  # noqa: ARG002

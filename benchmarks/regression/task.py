@@ -57,7 +57,8 @@ class RegressionTask:
 
     @classmethod
     def plan(cls, bench: BenchmarkDataset, flags: dict[str, bool], steps: int,
-             method_defaults: dict[str, Any], overrides: dict[str, Any]) -> Plan:
+             method_defaults: dict[str, Any], overrides: dict[str, Any],
+             preset: str, eval_bench: BenchmarkDataset | None) -> Plan:  # noqa: ARG003
         return augmentations.plan(bench.name, flags, steps, method_defaults, overrides)
 
     def __init__(self, bench: BenchmarkDataset, dataset: Dataset, plan: Plan,

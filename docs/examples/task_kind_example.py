@@ -46,7 +46,8 @@ class SupervisedTask:
 
     @classmethod
     def plan(cls, bench: BenchmarkDataset, flags: dict[str, bool], steps: int,
-             method_defaults: dict[str, Any], overrides: dict[str, Any]) -> Plan:
+             method_defaults: dict[str, Any], overrides: dict[str, Any], preset: str,
+             eval_bench: BenchmarkDataset | None) -> Plan:
         return no_study_flags(bench, flags)
 
     def __init__(self, bench: BenchmarkDataset, dataset: Dataset, plan: Plan,

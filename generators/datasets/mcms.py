@@ -13,7 +13,8 @@ Three variants (``--variant``):
 
 Splits (`MCMSConfig.PRESETS`): paper: 30 training, 5 validation (val_ic) and 30 held-out (test_ic)
 objects per training category, 30 per unseen category (test_cc), 50 images each, 640x480,
-Cycles; small: about a tenth (6, 1, 3 and 3 objects, 12 images, 256x192, raster).
+Cycles; small: 18, 1, 3 and 3 objects, 12 images, 256x192, raster (3.1.0; 3.0.0's 6 training objects
+per category let the chapter-4 methods overfit, see benchmarks/PERF.md).
 
 Each image has one queried object (index 0 of every per-object array, instance id 1 in the
 masks); the other four come from other categories of the same split (from the training split when
@@ -180,7 +181,7 @@ class MCMSConfig(RecipeConfig):
     train_categories: tuple[str, ...] = field(default=(), metadata={"help": "default: the variant's 20 / 19"})
     test_categories: tuple[str, ...] = field(default=(), metadata={"help": "default: the variant's 5 unseen"})
     train_objects: int = field(
-        default=6, metadata={"help": "training objects per training category (paper 30)", "min": 1}
+        default=18, metadata={"help": "training objects per training category (paper 30)", "min": 1}
     )
     val_objects: int = field(default=1, metadata={"help": "val_ic objects per training category (paper 5)"})
     test_objects: int = field(
@@ -189,6 +190,11 @@ class MCMSConfig(RecipeConfig):
     test_cc_objects: int = field(default=3, metadata={"help": "objects per unseen category (paper 30)"})
     images_per_object: int = field(default=12, metadata={"help": "images per queried object (paper 50)",
                                                          "min": 1})
+    test_images_per_object: int = field(
+        default=0,
+        metadata={"help": "images per queried test_ic / test_cc object (0: --images-per-object); the "
+                          "few-shot benchmarks' 64 references need more", "min": 0},
+    )
     views_per_scene: int = field(default=4, metadata={"help": "images per scene (camera azimuths)", "min": 1})
     width: int = field(default=256, metadata={"help": "image width in pixels (paper 640)", "min": 32})
     height: int = field(default=192, metadata={"help": "image height in pixels (paper 480)", "min": 32})
@@ -330,7 +336,7 @@ def _symmetry(asset: Asset) -> str:
 
 class MCMS(Recipe):
     name = "mcms"
-    version = "3.0.0"
+    version = "3.1.0"
     description = "Multi-category, multi-scene RGB-D 6D pose (toy | pbr | occlusion), five objects per image"
     Config = MCMSConfig
     totals = ("camera_retries", "scene_retries")
@@ -380,7 +386,13 @@ class MCMS(Recipe):
         return object_splits(config.train_categories, config.test_categories, counts, config.test_cc_objects)
 
     def num_rows(self, config: MCMSConfig) -> int:
-        return _num_objects(config) * config.images_per_object
+        return sum(len(objects) * images_per_object(config, split)
+                   for split, objects in self.splits(config).items())
+
+    def dirname(self, config: MCMSConfig, preset: str) -> str:
+        """``mcms-<variant>-<preset>``, and ``-test<N>`` with ``--test-images-per-object N``."""
+        extra = f"-test{config.test_images_per_object}" if config.test_images_per_object else ""
+        return super().dirname(config, preset) + extra
 
     def estimate(self, config: MCMSConfig) -> SizeEstimate:
         """`Recipe.estimate` plus the meshes (one per object, MESH_BYTES each, about)."""
@@ -411,7 +423,7 @@ class MCMS(Recipe):
                         "four objects of a scene; give it more categories"
                     )
         return [
-            ShardSpec(split, len(group) * config.images_per_object, group)
+            ShardSpec(split, len(group) * images_per_object(config, split), group)
             for split, objects in by_split.items()
             for group in chunks(objects, config.objects_per_shard)
         ]
@@ -434,10 +446,11 @@ class MCMS(Recipe):
         by_split = self.splits(config)
         pool = (_distractor_pool(spec.split, by_split), len(by_split.get(spec.split, [])))
         scene_index = SCENES_PER_SHARD * spec.index  # unique over the dataset, whatever the workers
+        per_object = images_per_object(config, spec.split)
         for category, instance in spec.payload:
             made = 0
-            while made < config.images_per_object:
-                want = min(config.views_per_scene, config.images_per_object - made)
+            while made < per_object:
+                want = min(config.views_per_scene, per_object - made)
                 build = _pbr_images if config.multi else _toy_images
                 for sample in build(config, rng, category, instance, pool, want, made):
                     sample["scene"] = scene_index
@@ -478,6 +491,14 @@ class MCMS(Recipe):
                 f"truncation {trunc.min():.3f}-{trunc.max():.3f}"
             )
         return lines
+
+
+def images_per_object(config: MCMSConfig, split: str) -> int:
+    """The images of each queried object of ``split``: ``--test-images-per-object`` for the test
+    splits where it is set, else ``--images-per-object``."""
+    if split in ("test_ic", "test_cc") and config.test_images_per_object:
+        return config.test_images_per_object
+    return config.images_per_object
 
 
 def _num_objects(config: MCMSConfig) -> int:

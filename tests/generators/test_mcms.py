@@ -200,7 +200,15 @@ def test_toy_and_pbr_variants(tmp_path_factory, variant):
         test_cc_objects=1,
         val_objects=0,
         test_objects=0,
+        test_images_per_object=6,  # the test objects' own count (the few-shot sets' references)
     )
+    assert {s: ds.num_rows(s) for s in ds.splits} == {"train": 3 * 4, "test_cc": 6}
+    assert MCMS().dirname(config, "tiny") == f"mcms-{variant}-tiny-test6"
+    assert MCMS().num_rows(config) == 18
+    per_object: dict[str, int] = {}
+    for row in ds.iter_rows("test_cc", ["object"]):
+        per_object[row["object"]] = per_object.get(row["object"], 0) + 1
+    assert list(per_object.values()) == [6]
     for row in ds.iter_rows("train"):
         assert row["num_objects"] == (1 if variant == "toy" else 5)
         assert row["occlusion"][0] == 0.0 and row["truncation"][0] == 0.0

@@ -14,8 +14,10 @@ import pytest
 from benchmarks.cli import main
 from benchmarks.fewshot import protocol
 from benchmarks.fewshot.index import FewShotIndex
-from benchmarks.registry import DATASETS, METHODS
+from benchmarks.fewshot.task import FewShotTask
+from benchmarks.registry import DATASETS, FEWSHOT, METHODS
 from benchmarks.runner import ensure_dataset
+from benchmarks.task import options_of
 from generators.errors import UsageError
 
 
@@ -115,6 +117,27 @@ def test_bad_values_are_one_line_and_exit_2(hparam, message, pbr, tmp_path):
     assert code == 2 and len(lines) <= 2 and message in lines[-1], lines
     assert lines[-1].startswith("mvbench: error: ")
     assert not any(Path(tmp_path).rglob("*.json")) and not any(Path(tmp_path).rglob("*.pt"))
+
+
+def test_too_many_references_is_refused_before_any_data_is_made(tmp_path, monkeypatch):
+    monkeypatch.setenv("MVSUITE_HOME", str(tmp_path / "home"))
+    code, lines = _mvbench("--method", "sa6d", "--dataset", "fewshot-pbr", "--eval-dataset",
+                           "fewshot-occlusion", "--out", str(tmp_path / "runs"), "--hparam", "references=3")
+    assert code == 2 and lines[-1].startswith("mvbench: error: references=3: a test object of "
+                                              "fewshot-occlusion at tiny has only 2 images"), lines
+    assert not (tmp_path / "home").exists() and not (tmp_path / "runs").exists()
+
+
+@pytest.mark.parametrize("name", FEWSHOT)
+def test_the_registered_reference_limits_are_the_pinned_data_s(name, home, monkeypatch):
+    monkeypatch.setenv("MVSUITE_HOME", str(home))
+    bench = DATASETS.get(name)
+    options = options_of(FewShotTask, bench)
+    dataset = ensure_dataset(bench, "tiny", log=lambda m: None)
+    assert dataset.card.fingerprint == bench.fingerprints["tiny"]
+    indexes = [FewShotIndex(dataset, s, options.query_scenes, options.max_queries)
+               for s in ("test_ic", "test_cc") if s in dataset.splits]
+    assert options.max_references["tiny"] == min(ix.available(t) for ix in indexes for t in range(len(ix)))
 
 
 def test_run_with_no_other_flag_says_what_it_does(pbr, tmp_path):
