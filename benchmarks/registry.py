@@ -102,10 +102,10 @@ POSE_METRICS = ("add", "add_s", "add_or_add_s", "add_acc_0.1", "add_s_acc_0.1", 
 _MCMS_TINY = {"occlusion": "1c89d52c03c6d5b5553c0bed3e4202db0c1f1b35444c83294fad629cfc8180b8",
               "pbr": "94db6381b40790e2064a45f6ba74b44f149b99d6bd13f9184fa637d6bf42217a",
               "toy": "7d75db9dfd76df555baa53c80582bae870e7db3f2243f8fa1e42dd27aae8c262"}
-# MCMS 3.0.0 small, as `mvgen make mcms --occlusion 0.2 --preset small` (and --variant pbr) make it
+# MCMS 3.1.0 small, as `mvgen make mcms --occlusion 0.2 --preset small` (and --variant pbr) make it
 # on a fresh clone (generators/portable.py keeps the bytes the same across CPUs).
-_MCMS_SMALL = {"occlusion": {"small": "93d4c6a1eaa819f479b345f7f68eaa9bedac5af36c9a94493dd76db7d6896614"},
-               "pbr": {"small": "18cedfec581cc3e63b5df84450e7a8e28f80a8872dbafa546981ad7305ca2c8e"}}
+_MCMS_SMALL = {"occlusion": {"small": "dc239efe36b0a49f0bad475e9183a9812dc88c83258b8d43305cb77573f82703"},
+               "pbr": {"small": "94daa4fb95b5d98e972158bbbe371adab4f645fb32b698f8b58468bad43191d7"}}
 for _variant, _config in (("occlusion", {"occlusion": 0.2}), ("pbr", {"variant": "pbr"}),
                           ("toy", {"variant": "toy"})):
     DATASETS.register(f"mcms-{_variant}", BenchmarkDataset(
