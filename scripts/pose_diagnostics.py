@@ -12,6 +12,9 @@ and best checkpoint, on one split's fixed evaluation episodes:
 
     .venv/bin/python scripts/pose_diagnostics.py runs/gaml/mcms-occlusion-small/seed-0.json [--split test_cc]
 
+``--split train --objects 38`` scores training objects the same way (each with a fixed context of
+its own images): how well the run fits the objects it was trained on, beside how it generalises.
+
 The checkpoint is the record's folder ``seed-N.ckpt/best.pt`` (what the record was evaluated with).
 """
 
@@ -39,7 +42,7 @@ from leaderboard.records import load_record
 RUN_KEYS = ("best_step", "eval_every", "steps", "threads")  # the runner's, not the method's
 
 
-def diagnose(record_path: Path, split: str) -> dict[str, object]:
+def diagnose(record_path: Path, split: str, objects: int = 0) -> dict[str, object]:
     record = load_record(record_path)
     bench = DATASETS.get(record.dataset)
     method_class = resolve(METHODS.get(record.method).ref)
@@ -49,14 +52,18 @@ def diagnose(record_path: Path, split: str) -> dict[str, object]:
     method = method_class(TaskSpec((3, h, w), 12, "vector"), hparams, record.seed)
     best = record_path.with_suffix(".ckpt") / "best.pt"
     method.load_state_dict(torch.load(best, weights_only=True)["method"])
-    data = ensure_dataset(DATASETS.get(record.eval_dataset["dataset"]) if record.eval_dataset else bench,
+    tested = record.eval_dataset and split != "train"  # --eval-dataset gave the run its test splits
+    data = ensure_dataset(DATASETS.get(record.eval_dataset["dataset"]) if tested else bench,
                           record.preset, log=lambda m: None)
     index = PoseIndex(data, split, options.points, size=options.input_size)
+    only = None  # every object, or ``objects`` spread evenly over the split's order (by category)
+    if 0 < objects < len(index.tasks):
+        only = set(np.linspace(0, len(index.tasks) - 1, objects).round().astype(int).tolist())
     counts = np.zeros(3)  # true positives, predicted, true
     offset_error, zero_error, zero_l1, translation = [], [], [], []
     scores: dict[str, list[np.ndarray]] = {k: [] for k in ("run", "true seg", "true offsets", "both true")}
     with torch.no_grad():
-        for batch, tasks in eval_pose_batches(index, bench.eval_context, bench.tasks_per_batch):
+        for batch, tasks in eval_pose_batches(index, bench.eval_context, bench.tasks_per_batch, only):
             features, z = method._prediction_set(batch)
             predicted = torch.sigmoid(method.net.segment(features, z)) > 0.5
             true = batch.target_seg > 0.5
@@ -93,6 +100,7 @@ def diagnose(record_path: Path, split: str) -> dict[str, object]:
         "zero_offset_error": np.concatenate(zero_error).mean(0),
         "zero_offset_l1": float(np.nanmean(np.concatenate(zero_l1))),
         "translation_error": float(np.concatenate(translation).mean()),
+        "images": len(np.concatenate(translation)),
     }
     for name, parts in scores.items():
         both = np.concatenate(parts)
@@ -103,15 +111,17 @@ def diagnose(record_path: Path, split: str) -> dict[str, object]:
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("records", nargs="+", type=Path, help="run records (seed-N.json)")
-    parser.add_argument("--split", default="test_cc", choices=("val_ic", "test_ic", "test_cc"))
+    parser.add_argument("--split", default="test_cc", choices=("train", "val_ic", "test_ic", "test_cc"))
+    parser.add_argument("--objects", type=int, default=0, help="score this many objects, spread over the "
+                        "split (0: all)")
     args = parser.parse_args(argv)
     torch.set_num_threads(1)
     for path in args.records:
         if not path.with_suffix(".ckpt").joinpath("best.pt").exists():
             print(f"error: {path}: no checkpoint {path.with_suffix('.ckpt')}/best.pt", file=sys.stderr)
             return 2
-        d = diagnose(path, args.split)
-        print(f"{path} ({args.split})")
+        d = diagnose(path, args.split, args.objects)
+        print(f"{path} ({args.split}, {d['images']} target images)")
         print(f"  segmentation: precision {d['seg_precision']:.3f}, recall {d['seg_recall']:.3f}")
         print("  offset error per keypoint (m):", " ".join(f"{v:.3f}" for v in d["offset_error"]))
         print("  with no offset at all (m):    ", " ".join(f"{v:.3f}" for v in d["zero_offset_error"]))

@@ -6,10 +6,11 @@ episode (M references, its queries: `protocol`) to the method and scores its pos
 The protocol's settings are the method's hyperparameters ``references`` (0: the dataset's
 ``default_references``, 20, or as many as every test object has where that is fewer: the record's
 ``references`` says which) and ``selection``
-(``random`` or ``fps``); asking for more references than an object has is a usage error, before
-any training. ``val_ic`` scores its first ``val_objects`` objects at each validation (a pose
-evaluation adapts a segmentor per object); with a cached segmentor nothing changes between
-validations, so the first one's scores stand for the rest.
+(``random`` or ``fps``); asking for more references than an object has is a usage error: before
+any data is made where the dataset's options know the preset's limit (``max_references``), else
+once the data is open, before any training. ``val_ic`` scores its first ``val_objects`` objects at
+each validation (a pose evaluation adapts a segmentor per object); with a cached segmentor nothing
+changes between validations, so the first one's scores stand for the rest.
 """
 
 from __future__ import annotations

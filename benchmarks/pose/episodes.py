@@ -246,14 +246,16 @@ class PoseTrainEpisodes(torch.utils.data.Dataset):
 
 
 def eval_pose_batches(
-    index: PoseIndex, k: int, tasks_per_batch: int
+    index: PoseIndex, k: int, tasks_per_batch: int, only: Sequence[int] | None = None
 ) -> Iterator[tuple[PoseBatch, list[int]]]:
-    """Every task once with a fixed context of K images and all its other images as targets (tasks
-    with the same image count share a batch). Yields the batch and its task numbers."""
+    """Every task once (or those in ``only``) with a fixed context of K images and all its other
+    images as targets (tasks with the same image count share a batch). Yields the batch and its
+    task numbers."""
     k = index.max_context(k)
     by_count: dict[int, list[int]] = {}
     for task, rows in enumerate(index.tasks):
-        by_count.setdefault(len(rows), []).append(task)
+        if only is None or task in only:
+            by_count.setdefault(len(rows), []).append(task)
     for count, tasks in sorted(by_count.items()):
         for first in range(0, len(tasks), tasks_per_batch):
             group = tasks[first : first + tasks_per_batch]

@@ -234,6 +234,9 @@ def test_a_pose_run_can_be_tested_on_another_variant(tmp_path, monkeypatch, shar
     assert report["both true"][0] < 1e-4 and report["both true"][1] == 1.0
     assert report["zero_offset_error"].shape == (9,)
     assert report["zero_offset_l1"] > 0
+    # and scores training objects of the training set (not --eval-dataset's), all or a few of them
+    every, two = diagnose(cfg.record_path(), "train"), diagnose(cfg.record_path(), "train", objects=2)
+    assert every["both true"][1] == 1.0 and 0 < two["images"] < every["images"]
     with pytest.raises(UsageError, match="eval-dataset"):
         run(RunConfig("cnp", "distractor", steps=1, out=str(tmp_path / "r2"), eval_dataset="mcms-pbr"),
             log=lambda m: None)
