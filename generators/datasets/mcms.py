@@ -386,8 +386,12 @@ class MCMS(Recipe):
         return object_splits(config.train_categories, config.test_categories, counts, config.test_cc_objects)
 
     def num_rows(self, config: MCMSConfig) -> int:
-        return sum(len(objects) * images_per_object(config, split)
-                   for split, objects in self.splits(config).items())
+        """`MCMS.splits`' objects times their images, in closed form (an absurd size is refused
+        before any object list is made)."""
+        train = len(config.train_categories) * (config.train_objects + config.val_objects)
+        test = len(config.train_categories) * config.test_objects
+        test += len(config.test_categories) * config.test_cc_objects
+        return train * config.images_per_object + test * images_per_object(config, "test_ic")
 
     def dirname(self, config: MCMSConfig, preset: str) -> str:
         """``mcms-<variant>-<preset>``, and ``-test<N>`` with ``--test-images-per-object N``."""

@@ -38,7 +38,7 @@ def task_of(name: str):
         bench = DATASETS.get(name)
         cls = TASKS.get(bench.kind)
         _TASKS[name] = cls(bench, ensure_dataset(bench, "tiny", log=lambda m: None),
-                           cls.plan(bench, {}, 1, {}, {}))
+                           cls.plan(bench, {}, 1, {}, {}, "tiny", None))
     return _TASKS[name]
 
 
@@ -47,7 +47,7 @@ def test_every_method_init_and_dataset_trains_and_is_scored(method, init, datase
     entry, bench = METHODS.get(method), DATASETS.get(dataset)
     task = task_of(dataset)
     cls = resolve(entry.ref)
-    plan = TASKS.get(bench.kind).plan(bench, {}, 2, cls.defaults, {"init": init})
+    plan = TASKS.get(bench.kind).plan(bench, {}, 2, cls.defaults, {"init": init}, "tiny", None)
     assert plan.hparams == {"slots": bench.options["slots"]}  # the dataset's K
     torch.manual_seed(0)
     model = cls(task.spec, {**entry.smoke, **plan.hparams, "init": init, "iterations": 2})

@@ -77,7 +77,7 @@ def _with(name: str, **options) -> object:
 def test_bad_cross_engines_are_usage_errors_before_any_data_is_read(bench, message):
     with pytest.raises(UsageError, match=message):
         options_of(GraspTask, bench)
-        GraspTask.plan(bench, {}, 1, {}, {})
+        GraspTask.plan(bench, {}, 1, {}, {}, "tiny", None)
 
 
 def test_condex_on_bottles_writes_the_cross_engine_metrics_in_its_record(home, tmp_path, monkeypatch):
