@@ -94,13 +94,14 @@ def diagnose(record_path: Path, split: str, objects: int = 0) -> dict[str, objec
                     scores[name].append(np.stack([errors["add_or_add_s"], errors["diameter"]], 1))
                     if name == "run":
                         translation.append(np.linalg.norm(pose[b, :, 9:] - t_gt[b], axis=1))
+    translation = np.concatenate(translation)
     out: dict[str, object] = {
         "seg_precision": counts[0] / max(counts[1], 1), "seg_recall": counts[0] / max(counts[2], 1),
         "offset_error": np.concatenate(offset_error).mean(0),
         "zero_offset_error": np.concatenate(zero_error).mean(0),
         "zero_offset_l1": float(np.nanmean(np.concatenate(zero_l1))),
-        "translation_error": float(np.concatenate(translation).mean()),
-        "images": len(np.concatenate(translation)),
+        "translation_error": float(translation.mean()),
+        "images": len(translation),
     }
     for name, parts in scores.items():
         both = np.concatenate(parts)

@@ -15,7 +15,7 @@ Model points for ADD are the vertices of the object's mesh as the dataset stores
 
 from __future__ import annotations
 
-from collections.abc import Iterator, Sequence
+from collections.abc import Collection, Iterator, Sequence
 from dataclasses import dataclass
 
 import cv2
@@ -246,7 +246,7 @@ class PoseTrainEpisodes(torch.utils.data.Dataset):
 
 
 def eval_pose_batches(
-    index: PoseIndex, k: int, tasks_per_batch: int, only: Sequence[int] | None = None
+    index: PoseIndex, k: int, tasks_per_batch: int, only: Collection[int] | None = None
 ) -> Iterator[tuple[PoseBatch, list[int]]]:
     """Every task once (or those in ``only``) with a fixed context of K images and all its other
     images as targets (tasks with the same image count share a batch). Yields the batch and its

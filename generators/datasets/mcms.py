@@ -386,12 +386,8 @@ class MCMS(Recipe):
         return object_splits(config.train_categories, config.test_categories, counts, config.test_cc_objects)
 
     def num_rows(self, config: MCMSConfig) -> int:
-        """`MCMS.splits`' objects times their images, in closed form (an absurd size is refused
-        before any object list is made)."""
-        train = len(config.train_categories) * (config.train_objects + config.val_objects)
-        test = len(config.train_categories) * config.test_objects
-        test += len(config.test_categories) * config.test_cc_objects
-        return train * config.images_per_object + test * images_per_object(config, "test_ic")
+        """In closed form, so that an absurd size is refused before any object list is made."""
+        return sum(n * images_per_object(config, split) for split, n in _objects_per_split(config).items())
 
     def dirname(self, config: MCMSConfig, preset: str) -> str:
         """``mcms-<variant>-<preset>``, and ``-test<N>`` with ``--test-images-per-object N``."""
@@ -401,7 +397,8 @@ class MCMS(Recipe):
     def estimate(self, config: MCMSConfig) -> SizeEstimate:
         """`Recipe.estimate` plus the meshes (one per object, MESH_BYTES each, about)."""
         shards = super().estimate(config)
-        return dataclasses.replace(shards, bytes=shards.bytes + _num_objects(config) * MESH_BYTES)
+        meshes = sum(_objects_per_split(config).values()) * MESH_BYTES
+        return dataclasses.replace(shards, bytes=shards.bytes + meshes)
 
     def plan(self, config: MCMSConfig) -> list[ShardSpec]:
         if config.backgrounds is not None and not Path(config.backgrounds).is_dir():
@@ -505,10 +502,11 @@ def images_per_object(config: MCMSConfig, split: str) -> int:
     return config.images_per_object
 
 
-def _num_objects(config: MCMSConfig) -> int:
-    """The objects of `MCMS.splits`, in closed form."""
-    per_category = config.train_objects + config.val_objects + config.test_objects
-    return len(config.train_categories) * per_category + len(config.test_categories) * config.test_cc_objects
+def _objects_per_split(config: MCMSConfig) -> dict[str, int]:
+    """How many objects each split of `MCMS.splits` has, in closed form."""
+    trained, unseen = len(config.train_categories), len(config.test_categories)
+    return {"train": trained * config.train_objects, "val_ic": trained * config.val_objects,
+            "test_ic": trained * config.test_objects, "test_cc": unseen * config.test_cc_objects}
 
 
 def _distractor_pool(split: str, by_split: dict[str, list[tuple[str, int]]]) -> list[tuple[str, int]]:
