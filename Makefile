@@ -4,8 +4,9 @@ PY        := $(VENV)/bin/python
 PIP       := $(PY) -m pip --disable-pip-version-check -q
 STAMP     := $(VENV)/.mvsuite-installed
 # EGL and OSMesa for headless rendering (pyrender, mujoco), usually already on the machine; Chromium
-# and its WebDriver for the browser test of the leaderboard site (tests/leaderboard/test_site_browser.py).
-APT       := libegl1 libgl1 libgl1-mesa-dri libosmesa6 chromium chromium-driver
+# and its WebDriver for the browser test of the leaderboard site (tests/leaderboard/test_site_browser.py);
+# libusb, which open3d-cpu's library links against (a fresh Debian machine may lack it).
+APT       := libegl1 libgl1 libgl1-mesa-dri libosmesa6 libusb-1.0-0 chromium chromium-driver
 DEMO_DIR  ?= $(or $(MVSUITE_HOME),$(HOME)/.cache/mvsuite)/demo
 
 .PHONY: setup demo test lint clean

@@ -7,10 +7,16 @@ hyperparameters (``SEGMENTOR_HPARAMS``) and the segmentor's version (it trains i
 ``--precision`` says, so precision is not part of it). Every run of a method
 with those (SA6D and each of its ablations) loads it instead of training again; the first run that
 trains it stores the weights it selected on ``val_ic``. Files load with ``weights_only=True``.
+
+A run that trains a segmentor holds ``<fingerprint>.lock`` (`TrainingLock`, an advisory ``flock``)
+until it has stored it, so that a second run of the same segmentor (a sweep's ablation beside its
+full method) waits and loads it instead of training it twice; the kernel drops the lock of a run
+that dies, and the waiting run then trains it itself.
 """
 
 from __future__ import annotations
 
+import fcntl
 import hashlib
 import json
 import os
@@ -48,3 +54,27 @@ def store(key: str, state: dict[str, torch.Tensor]) -> None:
     tmp = file.with_name(f".{file.name}.{os.getpid()}.tmp")
     torch.save({k: v.detach().cpu() for k, v in state.items()}, tmp)
     os.replace(tmp, file)
+
+
+class TrainingLock:
+    """The exclusive right to train segmentor ``key``: `acquire` returns at once when no other
+    process holds it, else after ``waiting()`` is called once and the holder is gone."""
+
+    def __init__(self, key: str) -> None:
+        self.file = path(key).with_suffix(".lock")
+        self.fd: int | None = None
+
+    def acquire(self, waiting=lambda: None) -> None:
+        self.file.parent.mkdir(parents=True, exist_ok=True)
+        self.fd = os.open(self.file, os.O_RDWR | os.O_CREAT, 0o644)
+        try:
+            fcntl.flock(self.fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
+        except BlockingIOError:
+            waiting()
+            fcntl.flock(self.fd, fcntl.LOCK_EX)
+
+    def release(self) -> None:
+        if self.fd is not None:
+            fcntl.flock(self.fd, fcntl.LOCK_UN)
+            os.close(self.fd)
+            self.fd = None

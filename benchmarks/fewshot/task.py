@@ -139,6 +139,7 @@ class FewShotTask:
         self.per_category: dict[str, dict[str, dict[str, float]]] = {}
         self._val_memo: dict[str, float] | None = None
         self.stored = False  # the trained segmentor is in the cache
+        self.lock: segmentor_cache.TrainingLock | None = None  # held while this run trains it
 
     def train_episodes(self, seed: int, steps: int, start: int) -> torch.utils.data.Dataset:
         cached = None
@@ -147,6 +148,13 @@ class FewShotTask:
                                                    self.options.images_per_step,
                                                    self.plan.config["segmentor"])
             cached = segmentor_cache.load(self.key)
+            if cached is None and start < steps:
+                self.lock = segmentor_cache.TrainingLock(self.key)
+                self.lock.acquire(lambda: _say(f"base segmentor {self.key[:12]}: another run is training "
+                                               "it; waiting to load it from the cache"))
+                cached = segmentor_cache.load(self.key)  # the run that held the lock may have stored it
+                if cached is not None:
+                    self.lock.release()
             self.cached = cached is not None
             _say(f"base segmentor {self.key[:12]}: " + (
                 "cached, trained no further" if self.cached else
@@ -166,6 +174,8 @@ class FewShotTask:
             # the runner has loaded the checkpoint selected on val_ic: that segmentor is the one to keep
             segmentor_cache.store(self.key, method.segmentor_state())
             self.stored = True
+            if self.lock is not None:
+                self.lock.release()
         index, draws = self.indexes[split], self.draws[split]
         tasks = range(min(self.options.val_objects, len(index))) if split == "val_ic" else range(len(index))
         scored = []
