@@ -267,11 +267,13 @@ for _variant, _config, _options, _sizes in (
         options={**_options, "max_references": {"tiny": 2}},  # tests/benchmarks/fewshot checks them
         fingerprints={"tiny": _MCMS_TINY[_variant], **({} if _sizes else _MCMS_SMALL.get(_variant, {}))}))
 FEWSHOT = ("fewshot-pbr", "fewshot-occlusion", "fewshot-toy")
-# steps: the base segmentor's training (cached by its fingerprint: every SA6D run and ablation reuses it)
+# steps: the base segmentor's training (cached by its fingerprint: every SA6D run and ablation reuses it);
+# small: 6,000 (about 30 minutes on one core of the 2-core EPYC, inside the 45; at 2,000 the
+# segmentor was the bottleneck, benchmarks/PERF.md "Few-shot pose")
 _SA6D_SMOKE = {"width": 4, "dim": 4, "max_iterations": 2}
 METHODS.register("sa6d", MethodEntry(
     "sa6d", "baselines.sa6d.method:SA6D", datasets=(), kinds=("fewshot-pose",), smoke=_SA6D_SMOKE,
-    steps=2000, preset_steps={"tiny": 2}, default_datasets=FEWSHOT[:1],
+    steps=2000, preset_steps={"tiny": 2, "small": 6000}, default_datasets=FEWSHOT[:1],
     variants={"ablation": ("none", "no-rpm", "no-rfm", "icp-only")}))
 METHODS.register("gen6d-like", MethodEntry(
     "gen6d-like", "baselines.sa6d.method:Gen6DLike", datasets=(), kinds=("fewshot-pose",), steps=1,

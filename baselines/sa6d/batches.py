@@ -48,6 +48,10 @@ class FewShotEpisode:
     # the true diameter, metres: read only by the Gen6D-like baseline with diameter=gt, as Gen6D
     # must be given it; SA6D estimates its own from the references
     diameter: float
+    # the object's true visible masks, (M, H, W) and (Q, H, W) bool: only in the thesis' GT-mask
+    # setting (SA6D's ``masks=gt``, Table 5.1), None in the protocol proper
+    ref_masks: np.ndarray | None = None
+    query_masks: np.ndarray | None = None
 
     def __post_init__(self) -> None:
         m, q = len(self.ref_rgb), len(self.query_rgb)

@@ -14,6 +14,11 @@ selector's pose (no refiner at all). Ablations (``ablation``): ``no-rpm`` (the r
 detector with the estimated diameter instead of the registration), ``no-rfm`` (no ICP), ``icp-only``
 (the global registration's whole pose, then ICP: no selector).
 
+``masks=gt`` is the thesis' GT-mask setting (Table 5.1's rows with the true mask): the benchmark hands
+the object's true visible masks of the references and queries over, which stand in for the
+segmentor and the adaptation; everything after them is the same. It measures what the segmentation
+costs, and is not the protocol (which gives no mask).
+
 ``references`` and ``selection`` are the protocol's (read by `benchmarks.fewshot`, which draws the
 references): 0 references is the protocol's default, 20 where the objects have them.
 """
@@ -35,6 +40,7 @@ from baselines.sa6d.meanshift import vmf_mean_shift
 from baselines.sa6d.segmentor import UCNSegmentor, ucn_loss
 
 ABLATIONS = ("none", "no-rpm", "no-rfm", "icp-only")
+MASKS = ("predicted", "gt")
 SELECTIONS = ("random", "fps")
 PROTOCOL: dict[str, Any] = {"references": 0, "selection": "random"}
 PROTOCOL_RULES: dict[str, Rule] = {"references": NON_NEGATIVE, "selection": Rule(choices=SELECTIONS)}
@@ -54,6 +60,7 @@ class SA6D(Method):
     defaults: ClassVar[dict[str, Any]] = {
         **PROTOCOL,
         "ablation": "none",
+        "masks": "predicted",  # or "gt": the true masks in place of the segmentor (Table 5.1's GT-mask rows)
         "width": 16,  # segmentor channels at full resolution (UCN: two ResNet-34 U-Nets)
         "dim": 16,  # embedding size (UCN: 64)
         "scale": 0.5,  # the segmentor sees the images resized by this (embeddings come back at full size)
@@ -69,7 +76,8 @@ class SA6D(Method):
         "hypotheses": 5,  # the selector's best rotations ICP starts from (the best fit is kept)
     }
     rules: ClassVar[dict[str, Rule]] = {
-        **PROTOCOL_RULES, "ablation": Rule(choices=ABLATIONS), "width": AT_LEAST_ONE, "dim": Rule(2),
+        **PROTOCOL_RULES, "ablation": Rule(choices=ABLATIONS), "masks": Rule(choices=MASKS),
+        "width": AT_LEAST_ONE, "dim": Rule(2),
         "scale": Rule(0.125, 1.0),
         "lr": POSITIVE, "kappa": POSITIVE, "tau": POSITIVE, "adapt_lr": POSITIVE,
         "adapt_layers": Rule(choices=("head", "all")), "stop_loss": NON_NEGATIVE,
@@ -90,7 +98,8 @@ class SA6D(Method):
     @classmethod
     def describe(cls, hparams: dict[str, Any]) -> tuple[list[str], set[str]]:
         words = [] if hparams.get("ablation", "none") == "none" else [hparams["ablation"]]
-        return words, {"ablation"}
+        words += ["GT masks"] if hparams.get("masks") == "gt" else []
+        return words, {"ablation", "masks"}
 
     def train_step(self, batch: SegmentationBatch) -> dict[str, float]:  # type: ignore[override]
         if batch.pretrained is not None:  # the task found this segmentor in its cache
@@ -122,25 +131,34 @@ class SA6D(Method):
 
     def predict(self, episode: FewShotEpisode) -> FewShotPrediction:  # type: ignore[override]
         hp = self.hparams
+        true_masks = hp["masks"] == "gt"
+        if true_masks and (episode.ref_masks is None or episode.query_masks is None):
+            raise ValueError("masks=gt needs an episode with the true masks (benchmarks.fewshot gives them)")
         start = time.perf_counter()
-        rgb, xyz, valid = _tensors(episode.ref_rgb, episode.ref_depth, episode.ref_K, self.device)
-        low, segments = self.segment(rgb, xyz, valid)
-        positive = adaptation.positive_segments(segments, episode.ref_K, episode.ref_t)
-        adapted = copy.deepcopy(self.net).train()
-        result = adaptation.adapt(adapted, rgb, xyz, torch.from_numpy(low).to(self.device), positive,
-                                  hp["tau"], hp["adapt_lr"], hp["stop_loss"], hp["max_iterations"],
-                                  hp["adapt_layers"])
-        adapted.eval()
-        masks = (segments == positive[:, None, None]) & (positive[:, None, None] >= 0)
+        if true_masks:
+            masks, result, adapted = episode.ref_masks, None, None
+            positives = int(episode.ref_masks.any((1, 2)).sum())
+        else:
+            rgb, xyz, valid = _tensors(episode.ref_rgb, episode.ref_depth, episode.ref_K, self.device)
+            low, segments = self.segment(rgb, xyz, valid)
+            positive = adaptation.positive_segments(segments, episode.ref_K, episode.ref_t)
+            adapted = copy.deepcopy(self.net).train()
+            result = adaptation.adapt(adapted, rgb, xyz, torch.from_numpy(low).to(self.device), positive,
+                                      hp["tau"], hp["adapt_lr"], hp["stop_loss"], hp["max_iterations"],
+                                      hp["adapt_layers"])
+            adapted.eval()
+            masks = (segments == positive[:, None, None]) & (positive[:, None, None] >= 0)
+            positives = int((positive >= 0).sum())
         model = clouds.object_model(episode.ref_depth, episode.ref_K, episode.ref_R, episode.ref_t, masks,
-                                    hp["voxel"], min(hp["min_views"], max(1, int((positive >= 0).sum()))))
+                                    hp["voxel"], min(hp["min_views"], max(1, positives)))
         diameter = clouds.diameter_of(model) if len(model) >= 4 else 0.1  # 0.1 m: nothing to measure
         ref_crops = selector.reference_crops(episode.ref_rgb, episode.ref_K, episode.ref_t, diameter)
         bank = selector.reference_bank(np.stack([
             selector.view_crop(im, dp, k, t, diameter) for im, dp, k, t in
             zip(episode.ref_rgb, episode.ref_depth, episode.ref_K, episode.ref_t, strict=True)]))
-        self.last_adaptation = {"iterations": result.iterations, "loss": result.loss, "diameter": diameter,
-                                "model_points": len(model), "positives": int((positive >= 0).sum())}
+        self.last_adaptation = {"iterations": result.iterations if result else 0,
+                                "loss": result.loss if result else 0.0, "diameter": diameter,
+                                "model_points": len(model), "positives": positives}
         q = len(episode.query_rgb)
         per_object = (time.perf_counter() - start) / max(q, 1)  # amortised over the object's queries
         seconds = {s: np.zeros(q) for s in STAGES}
@@ -149,19 +167,23 @@ class SA6D(Method):
         for i in range(q):
             seconds["adaptation"][i] = per_object
             tick = time.perf_counter()
-            qrgb, qxyz, qvalid = _tensors(episode.query_rgb[i:i + 1], episode.query_depth[i:i + 1],
-                                          episode.query_K[i:i + 1], self.device)
-            seg_low, seg = self.segment(qrgb, qxyz, qvalid)
-            with torch.no_grad():
-                chosen, confidence[i] = adaptation.query_segment(
-                    adapted.embed(adapted.features(qrgb, qxyz)), torch.from_numpy(seg_low).to(self.device),
-                    result.target)
-            q_segments.append(seg[0])
             K, depth = episode.query_K[i], episode.query_depth[i]
-            local = clouds.back_project(depth, K, seg[0] == chosen) if chosen >= 0 else np.zeros((0, 3))
+            if true_masks:
+                local, confidence[i] = clouds.back_project(depth, K, episode.query_masks[i]), 1.0
+            else:
+                qrgb, qxyz, qvalid = _tensors(episode.query_rgb[i:i + 1], episode.query_depth[i:i + 1],
+                                              episode.query_K[i:i + 1], self.device)
+                seg_low, seg = self.segment(qrgb, qxyz, qvalid)
+                with torch.no_grad():
+                    chosen, confidence[i] = adaptation.query_segment(
+                        adapted.embed(adapted.features(qrgb, qxyz)),
+                        torch.from_numpy(seg_low).to(self.device), result.target)
+                q_segments.append(seg[0])
+                local = clouds.back_project(depth, K, seg[0] == chosen) if chosen >= 0 else np.zeros((0, 3))
             seconds["segmentation"][i] = time.perf_counter() - tick
             R_out[i], t_out[i] = self._pose(episode, i, model, local, diameter, ref_crops, bank, seconds)
-        return FewShotPrediction(R_out, t_out, seconds, np.stack(q_segments), confidence)
+        segments_out = np.stack(q_segments) if q_segments else None  # none with the true masks
+        return FewShotPrediction(R_out, t_out, seconds, segments_out, confidence)
 
     def _pose(self, episode: FewShotEpisode, i: int, model: np.ndarray, local: np.ndarray, diameter: float,
               ref_crops: np.ndarray, bank: tuple[np.ndarray, np.ndarray], seconds: dict[str, np.ndarray]

@@ -115,15 +115,20 @@ class FewShotIndex:
                 media.decode_exr(self._depth[row].as_py(), ("Y",)).astype(np.float32),
                 media.decode_png(self._mask[row].as_py()))
 
-    def episode(self, task: int, draw: Draw) -> FewShotEpisode:
+    def episode(self, task: int, draw: Draw, masks: bool = False) -> FewShotEpisode:
+        """``task``'s episode; ``masks``: with the object's true visible masks (the GT-mask setting)."""
         refs = [self.decoded(int(r)) for r in draw.references]
         queries = [self.decoded(int(r)) for r in draw.queries]
         rows, slots = draw.references, draw.reference_slots
+        truth = {}
+        if masks:  # label maps hold slot + 1; a query shows the object at slot 0
+            truth = {"ref_masks": np.stack([r[2] == s + 1 for r, s in zip(refs, slots, strict=True)]),
+                     "query_masks": np.stack([q[2] == 1 for q in queries])}
         return FewShotEpisode(
             ref_rgb=np.stack([r[0] for r in refs]), ref_depth=np.stack([r[1] for r in refs]),
             ref_K=self.K[rows], ref_R=self.R[rows, slots], ref_t=self.t[rows, slots],
             query_rgb=np.stack([q[0] for q in queries]), query_depth=np.stack([q[1] for q in queries]),
-            query_K=self.K[draw.queries], diameter=self.model(task).diameter)
+            query_K=self.K[draw.queries], diameter=self.model(task).diameter, **truth)
 
     def model(self, task: int) -> ModelInfo:
         if task not in self._models:

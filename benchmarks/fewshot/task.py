@@ -92,7 +92,8 @@ class FewShotTask:
                              f"only {fewest} images outside its query scenes; {tests.name} at this preset "
                              f"allows at most {fewest}")
         segmentor = {k: hp[k] for k in segmentor_cache.SEGMENTOR_HPARAMS if k in hp}
-        config = {"references_requested": hp["references"], "selection": hp["selection"]}
+        config = {"references_requested": hp["references"], "selection": hp["selection"],
+                  "true_masks": hp.get("masks") == "gt"}
         if len(segmentor) == len(segmentor_cache.SEGMENTOR_HPARAMS):
             config["segmentor"] = {**segmentor, "steps": steps}
         return Plan(plan.flags, {}, config)
@@ -180,7 +181,7 @@ class FewShotTask:
         tasks = range(min(self.options.val_objects, len(index))) if split == "val_ic" else range(len(index))
         scored = []
         for task in tasks:
-            prediction = method.predict(index.episode(task, draws[task]))
+            prediction = method.predict(index.episode(task, draws[task], self.plan.config["true_masks"]))
             scored.append((task, score_queries(index, task, draws[task].queries, prediction)))
         overall, by_category = summarise_tasks(index, scored)
         if split == "val_ic":

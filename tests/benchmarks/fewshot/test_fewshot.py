@@ -148,3 +148,29 @@ def test_run_with_no_other_flag_says_what_it_does(pbr, tmp_path):
     assert any(line.startswith("base segmentor ") for line in lines), lines
     (record,) = Path(tmp_path).rglob("seed-0.json")
     assert "fewshot-pbr-tiny" in str(record)
+
+
+def test_the_gt_mask_setting_hands_over_each_object_s_own_visible_mask(pbr):
+    index = FewShotIndex(pbr, "test_ic")
+    visible = pbr.read_table("test_ic", ["px_count_visib"]).column("px_count_visib").to_pylist()
+    for task in range(len(index)):
+        draw = index.draw(task, index.available(task), "random")
+        plain, masked = index.episode(task, draw), index.episode(task, draw, masks=True)
+        assert plain.ref_masks is None and plain.query_masks is None
+        for mask, row, slot in zip(masked.ref_masks, draw.references, draw.reference_slots, strict=True):
+            assert mask.sum() == visible[row][slot] >= protocol.MIN_VISIBLE
+        for mask, row in zip(masked.query_masks, draw.queries, strict=True):
+            assert mask.sum() == visible[row][0]
+
+
+def test_sa6d_with_the_true_masks_runs_and_reports_no_segmentation(pbr, tmp_path):
+    smoke = [a for k, v in METHODS.get("sa6d").smoke.items() for a in ("--hparam", f"{k}={v}")]
+    code, lines = _mvbench("--method", "sa6d", "--dataset", "fewshot-pbr", "--preset", "tiny", "--steps", "1",
+                           "--out", str(tmp_path), "--hparam", "masks=gt", *smoke)
+    assert code == 0, lines
+    record = json.loads(next(Path(tmp_path).rglob("seed-0.json")).read_text())
+    assert record["label"].startswith("sa6d (GT masks") and record["config"]["true_masks"]
+    for split in ("test_ic", "test_cc"):
+        metrics = record["metrics"][split]
+        assert "ari" not in metrics and metrics["latency_adaptation_s"] < 0.5
+        assert 0 <= metrics["add_or_add_s_acc_0.1"] <= 1
