@@ -256,16 +256,22 @@ FEWSHOT_METRICS = ("add_or_add_s_acc_0.1", "add_acc_0.1", "add_s_acc_0.1", "add_
                    "add_or_add_s", "ari", "latency_s", "latency_segmentation_s", "latency_adaptation_s",
                    "latency_registration_s", "latency_refinement_s")
 _FEWSHOT_SMALL = {"small": {"test_images_per_object": 80, "test_objects": 1}}
+# mcms-<variant>-small-test80, made here with `mvgen make mcms ... --preset small --test-images-per-object
+# 80 --test-objects 1 --workers 1` (benchmarks/PERF.md, "Few-shot pose on the test80 sets"), and the
+# fewest references its test objects have (tests/benchmarks/fewshot checks the tiny ones)
+_FEWSHOT_PINS = {"pbr": ({"small": "2897731be073bbeaa0201000a0a13157e9a02780393c2e3a906cf9cb61a6161c"},
+                         {"small": 207})}
 for _variant, _config, _options, _sizes in (
         ("pbr", {"variant": "pbr"}, {}, _FEWSHOT_SMALL),
         ("occlusion", {"occlusion": 0.2}, {}, _FEWSHOT_SMALL),
         ("toy", {"variant": "toy"}, {"max_queries": 1, "default_references": 8}, {})):
+    _pins, _fewest = _FEWSHOT_PINS.get(_variant, ({}, {}))
     DATASETS.register(f"fewshot-{_variant}", BenchmarkDataset(
         f"fewshot-{_variant}", "mcms", inputs=("image", "depth"), label="R", label_kind="vector",
         metrics=FEWSHOT_METRICS, headline="add_or_add_s_acc_0.1", tiebreak="add_or_add_s", config=_config,
         preset_config=_sizes, kind="fewshot-pose",
-        options={**_options, "max_references": {"tiny": 2}},  # tests/benchmarks/fewshot checks them
-        fingerprints={"tiny": _MCMS_TINY[_variant], **({} if _sizes else _MCMS_SMALL.get(_variant, {}))}))
+        options={**_options, "max_references": {"tiny": 2, **_fewest}},
+        fingerprints={"tiny": _MCMS_TINY[_variant], **(_pins if _sizes else _MCMS_SMALL.get(_variant, {}))}))
 FEWSHOT = ("fewshot-pbr", "fewshot-occlusion", "fewshot-toy")
 # steps: the base segmentor's training (cached by its fingerprint: every SA6D run and ablation reuses it);
 # small: 6,000 (about 30 minutes on one core of the 2-core EPYC, inside the issue's 45; at 2,000 the

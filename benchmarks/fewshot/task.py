@@ -6,9 +6,11 @@ episode (M references, its queries: `protocol`) to the method and scores its pos
 The protocol's settings are the method's hyperparameters ``references`` (0: the dataset's
 ``default_references``, 20, or as many as every test object has where that is fewer: the record's
 ``references`` says which) and ``selection``
-(``random`` or ``fps``); asking for more references than an object has is a usage error: before
+(``random`` or ``fps``); asking for more references than a test object has is a usage error: before
 any data is made where the dataset's options know the preset's limit (``max_references``), else
-once the data is open, before any training. ``val_ic`` scores its first ``val_objects`` objects at
+once the data is open, before any training. A ``val_ic`` object (checkpoint selection only, with
+fewer images than the test objects where MCMS' ``--test-images-per-object`` is set) gets as many as
+it has, up to the setting. ``val_ic`` scores its first ``val_objects`` objects at
 each validation (a pose evaluation adapts a segmentor per object); with a cached segmentor nothing
 changes between validations, so the first one's scores stand for the rest.
 """
@@ -110,12 +112,12 @@ class FewShotTask:
             if s in tests.splits:
                 self.indexes[s] = FewShotIndex(tests, s, *q)
         requested, selection = plan.config["references_requested"], plan.config["selection"]
-        scored = [self.indexes[s] for s in self.eval_splits]
-        fewest = min(index.available(t) for index in scored for t in range(len(index)))
+        tested = [s for s in self.eval_splits if s in TEST_SPLITS] or self.eval_splits
+        fewest = min(self.indexes[s].available(t) for s in tested for t in range(len(self.indexes[s])))
         self.references = requested or min(self.options.default_references, fewest)
         if self.references < 1:
             raise UsageError(f"{dataset.card.name}: a test object has no image outside its query scenes")
-        for split in self.eval_splits:
+        for split in tested:
             index = self.indexes[split]
             for task in range(len(index)):
                 if index.available(task) < self.references:
@@ -124,14 +126,21 @@ class FewShotTask:
                         f"references={self.references}: object {category}/{instance} of {split} has "
                         f"{index.available(task)} images outside its query scenes; {bench.name} at this "
                         f"preset allows at most {fewest}")
-        # every draw now: too many references is a usage error before any training
+        # every draw now: too many references is a usage error before any training. val_ic (checkpoint
+        # selection only) keeps 12 images per object where the test splits have more (MCMS'
+        # --test-images-per-object), so each of its objects gets as many as it has, up to the setting
         self.draws: dict[str, list[Draw]] = {
-            s: [self.indexes[s].draw(t, self.references, selection) for t in range(len(self.indexes[s]))]
+            s: [self.indexes[s].draw(t, min(self.references, self.indexes[s].available(t))
+                                     if s not in tested else self.references, selection)
+                for t in range(len(self.indexes[s]))]
             for s in self.eval_splits}
         counts = ", ".join(f"{s} {len(self.indexes[s])}" for s in self.eval_splits)
         how = "the default" if not requested else "as asked"
+        capped = sum(len(d.references) < self.references for s, ds in self.draws.items() for d in ds)
         _say(f"{bench.name}: test objects {counts}; {self.references} {selection} references each ({how}; "
-             f"every object has at least {fewest}); queries: its images in {q[0]} scene(s) of its own"
+             f"every test object has at least {fewest}"
+             + (f"; {capped} val_ic objects have fewer and get all theirs" if capped else "")
+             + f"); queries: its images in {q[0]} scene(s) of its own"
              + (f", at most {q[1]}" if q[1] else ""))
         w, h = self.indexes["train"].size
         self.spec = TaskSpec((3, h, w), 12, "vector")
