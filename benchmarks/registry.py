@@ -260,7 +260,9 @@ _FEWSHOT_SMALL = {"small": {"test_images_per_object": 80, "test_objects": 1}}
 # 80 --test-objects 1 --workers 1` (benchmarks/PERF.md, "Few-shot pose on the test80 sets"), and the
 # fewest references its test objects have (tests/benchmarks/fewshot checks the tiny ones)
 _FEWSHOT_PINS = {"pbr": ({"small": "2897731be073bbeaa0201000a0a13157e9a02780393c2e3a906cf9cb61a6161c"},
-                         {"small": 207})}
+                         {"small": 207}),
+                 "occlusion": ({"small": "ba07c0c4fda271baecb093713f200e7bf31018b9ebe54f1efd211260eaa63079"},
+                               {"small": 252})}
 for _variant, _config, _options, _sizes in (
         ("pbr", {"variant": "pbr"}, {}, _FEWSHOT_SMALL),
         ("occlusion", {"occlusion": 0.2}, {}, _FEWSHOT_SMALL),
