@@ -1,7 +1,10 @@
 """Online self-adaptation (thesis Sec. 5.4.1, Eq. 5.1) and the query's segment.
 
 In each reference the positive segment is the base segmentor's segment holding the reprojected
-ground-truth centre, K t / t_z; its other segments are negatives. A copy of the segmentor is trained
+ground-truth centre, K t / t_z (the thesis' rule, ``centre``), or, by the pose alone too, the segment
+whose back-projected points lie nearest the object's centre t (the median distance; ``nearest``: on
+concave or occluded objects the centre's pixel often shows the floor behind or an occluder); its
+other segments are negatives. A copy of the segmentor is trained
 at inference with InfoNCE over cosine similarities at temperature tau: for each ordered pair (i, j)
 of positives, l_ij = -log(exp(s_ij / tau) / (exp(s_ij / tau) + sum_n exp(s_in / tau))), summed over
 the pairs; a representation is the mean of the adapted embeddings over its segment, recomputed every
@@ -24,12 +27,27 @@ def centre_pixels(K: np.ndarray, t: np.ndarray) -> np.ndarray:
     return np.round(uvw[:, :2] / uvw[:, 2:3]).astype(np.int64)
 
 
-def positive_segments(segments: np.ndarray, K: np.ndarray, t: np.ndarray) -> np.ndarray:
-    """(M,) the id of the segment holding each reference's reprojected centre; -1 where the centre
-    falls outside the image or on a pixel without depth (that reference gives no positive)."""
+POSITIVE_RULES = ("centre", "nearest")
+
+
+def positive_segments(segments: np.ndarray, K: np.ndarray, t: np.ndarray, rule: str = "centre",
+                      xyz: np.ndarray | None = None) -> np.ndarray:
+    """(M,) each reference's positive segment id, -1 for none. ``centre``: the segment holding the
+    reprojected centre (none where it falls outside the image or on a pixel without depth);
+    ``nearest``: the segment whose points, ``xyz`` (M, 3, H, W) camera-frame, have the smallest
+    median distance to t (none where the object's centre is behind the camera)."""
     m, h, w = segments.shape
-    uv = centre_pixels(K, t)
     out = np.full(m, -1, np.int64)
+    if rule == "nearest":
+        if xyz is None:
+            raise ValueError("the nearest rule needs the references' camera-frame points")
+        for i in np.flatnonzero(t[:, 2] > 0):
+            distance = np.linalg.norm(xyz[i] - t[i][:, None, None], axis=0)
+            ids = np.unique(segments[i][segments[i] >= 0])
+            if len(ids):
+                out[i] = ids[int(np.argmin([np.median(distance[segments[i] == c]) for c in ids]))]
+        return out
+    uv = centre_pixels(K, t)
     inside = (uv[:, 0] >= 0) & (uv[:, 0] < w) & (uv[:, 1] >= 0) & (uv[:, 1] < h) & (t[:, 2] > 0)
     for i in np.flatnonzero(inside):
         out[i] = segments[i, uv[i, 1], uv[i, 0]]

@@ -67,6 +67,8 @@ class SA6D(Method):
         "lr": 1e-3,  # Adam, base segmentor training
         "kappa": 20.0,  # vMF mean-shift concentration
         "tau": 0.07,  # Eq. 5.1
+        "positive": "centre",  # a reference's positive segment: under the reprojected centre (the
+        # thesis) or "nearest" the centre in 3D (adaptation.positive_segments)
         "adapt_lr": 1e-3,  # Adam, online self-adaptation
         "adapt_layers": "head",  # what adapts: the embedding head (CPU budget) or all (the thesis)
         "stop_loss": 0.01,  # Eq. 5.1 summed over the positive pairs
@@ -80,6 +82,7 @@ class SA6D(Method):
         "width": AT_LEAST_ONE, "dim": Rule(2),
         "scale": Rule(0.125, 1.0),
         "lr": POSITIVE, "kappa": POSITIVE, "tau": POSITIVE, "adapt_lr": POSITIVE,
+        "positive": Rule(choices=adaptation.POSITIVE_RULES),
         "adapt_layers": Rule(choices=("head", "all")), "stop_loss": NON_NEGATIVE,
         "max_iterations": NON_NEGATIVE, "voxel": POSITIVE, "min_views": AT_LEAST_ONE,
         "hypotheses": AT_LEAST_ONE,
@@ -141,7 +144,8 @@ class SA6D(Method):
         else:
             rgb, xyz, valid = _tensors(episode.ref_rgb, episode.ref_depth, episode.ref_K, self.device)
             low, segments = self.segment(rgb, xyz, valid)
-            positive = adaptation.positive_segments(segments, episode.ref_K, episode.ref_t)
+            positive = adaptation.positive_segments(segments, episode.ref_K, episode.ref_t, hp["positive"],
+                                                    xyz.cpu().numpy())
             adapted = copy.deepcopy(self.net).train()
             result = adaptation.adapt(adapted, rgb, xyz, torch.from_numpy(low).to(self.device), positive,
                                       hp["tau"], hp["adapt_lr"], hp["stop_loss"], hp["max_iterations"],

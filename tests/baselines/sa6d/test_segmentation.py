@@ -68,6 +68,23 @@ def test_positives_are_the_segments_under_the_reprojected_centres():
     assert adaptation.positive_segments(segments, np.stack([K, K]), t).tolist() == [3, -1]
 
 
+def test_the_nearest_rule_picks_the_segment_around_the_centre_in_3d_not_the_one_under_its_pixel():
+    # a ring-shaped object (segment 1) around its centre: the centre's pixel shows the floor behind
+    # (segment 0, 1 m further away); an occluder (segment 2) sits 0.5 m in front of one corner
+    segments = np.zeros((1, 10, 10), np.int64)
+    segments[0, 2:8, 2:8] = 1
+    segments[0, 4:6, 4:6] = 0
+    segments[0, 0:2, 0:3] = 2
+    K = np.array([[10.0, 0, 5], [0, 10.0, 5], [0, 0, 1]])
+    t = np.array([[0.0, 0.0, 1.0]])
+    v, u = np.mgrid[:10, :10]
+    z = np.where(segments[0] == 1, 1.0, np.where(segments[0] == 2, 0.5, 2.0))
+    xyz = np.stack([(u - 5) * z / 10, (v - 5) * z / 10, z])[None]
+    assert adaptation.positive_segments(segments, K[None], t).tolist() == [0]  # the floor
+    assert adaptation.positive_segments(segments, K[None], t, "nearest", xyz).tolist() == [1]
+    assert adaptation.positive_segments(segments, K[None], -t, "nearest", xyz).tolist() == [-1]
+
+
 def test_adaptation_lowers_the_loss_and_stops_below_the_threshold(one_thread):
     torch.manual_seed(0)
     net = UCNSegmentor(4, 4)
