@@ -9,7 +9,7 @@ split's fixed episodes (the run's own reference draws and queries):
 - the base segmentor's number of segments per query beside the true number of instances.
 
     .venv/bin/python scripts/fewshot_diagnostics.py runs/chapter5/sa6d/fewshot-pbr-small/seed-0.json \
-        [--split test_cc] [--objects 10]
+        [--split test_cc] [--objects 10] [--positive nearest]
 
 A pick whose IoU is far below the best segment's is the adaptation's or the matching's loss; a best
 segment far below 1 is the base segmentor's (under- or over-segmentation).
@@ -47,7 +47,8 @@ def _ious(segments: np.ndarray, truth: np.ndarray) -> np.ndarray:
     return np.array([_iou(segments == c, truth) for c in range(int(segments.max()) + 1)])
 
 
-def diagnose(record_path: Path, split: str, objects: int = 0) -> dict[str, float]:
+def diagnose(record_path: Path, split: str, objects: int = 0, positive: str | None = None
+             ) -> dict[str, float]:
     record = load_record(record_path)
     if record.method != "sa6d":
         raise SystemExit(f"{record_path}: not an sa6d record ({record.method})")
@@ -61,6 +62,8 @@ def diagnose(record_path: Path, split: str, objects: int = 0) -> dict[str, float
     options = options_of(FewShotTask, bench)
     index = FewShotIndex(data, split, options.query_scenes, options.max_queries)
     hparams = {k: v for k, v in record.config.items() if k in SA6D.defaults}
+    if positive:
+        hparams["positive"] = positive
     w, h = index.size
     method = SA6D(TaskSpec((3, h, w), 12, "vector"), hparams, record.seed)
     method.net.load_state_dict(state)
@@ -113,9 +116,11 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("record", type=Path)
     parser.add_argument("--split", default="test_ic", choices=("val_ic", "test_ic", "test_cc"))
     parser.add_argument("--objects", type=int, default=0, help="objects spread over the split (0: all)")
+    parser.add_argument("--positive", choices=adaptation.POSITIVE_RULES,
+                        help="the references' positive-segment rule instead of the record's")
     args = parser.parse_args(argv)
     torch.set_num_threads(1)
-    for name, value in diagnose(args.record, args.split, args.objects).items():
+    for name, value in diagnose(args.record, args.split, args.objects, args.positive).items():
         print(f"{name}: {value:.3f}" if isinstance(value, float) else f"{name}: {value}")
     return 0
 
