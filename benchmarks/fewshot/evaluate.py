@@ -15,7 +15,8 @@ from benchmarks.pose.evaluate import summarise_tasks as pose_summarise_tasks
 
 LABELS = {
     "add": "ADD (m)", "add_s": "ADD-S (m)", "add_or_add_s": "ADD(-S) (m)", "add_acc_0.1": "ADD-0.1d",
-    "add_s_acc_0.1": "ADD-S-0.1d", "add_or_add_s_acc_0.1": "ADD(-S)-0.1d", "add_s_acc_0.3": "ADD(-S)-0.3d",
+    "add_s_acc_0.1": "ADD-S-0.1d", "add_or_add_s_acc_0.1": "ADD(-S)-0.1d",
+    "add_or_add_s_acc_0.3": "ADD(-S)-0.3d",
     "ari": "segmentation ARI", "latency_s": "latency (s)",
     **{f"latency_{s}_s": f"{s} (s)" for s in STAGES},
 }
@@ -51,7 +52,7 @@ def summarise(errors: dict[str, np.ndarray]) -> dict[str, float]:
         "add_acc_0.1": pose.add_accuracy(errors["add"], d),
         "add_s_acc_0.1": pose.add_accuracy(errors["add_s"], d),
         "add_or_add_s_acc_0.1": pose.add_accuracy(errors["add_or_add_s"], d),
-        "add_s_acc_0.3": pose.add_s_acc_03(errors["add_or_add_s"], d),
+        "add_or_add_s_acc_0.3": pose.add_s_acc_03(errors["add_or_add_s"], d),
         **{k: float(errors[k].mean()) for k in errors if k.startswith("latency")},
     }
     if "ari" in errors and np.isfinite(errors["ari"]).any():

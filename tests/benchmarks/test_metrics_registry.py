@@ -6,7 +6,7 @@ import numpy as np
 from benchmarks.metrics import HIGHER_IS_BETTER, METRICS
 from tests.conftest import ROOT
 
-TABLE_NAMES = ["add", "add_s", "add_s_acc_0.1", "add_s_acc_0.3", "rot_err_deg", "trans_err", "5deg5cm",
+TABLE_NAMES = ["add", "add_s", "add_s_acc_0.1", "add_or_add_s_acc_0.3", "rot_err_deg", "trans_err", "5deg5cm",
                "angular_err_deg", "cos_sin_loss", "quat_loss", "pixel_err", "ari", "fg_ari", "psnr", "ssim",
                "grasp_error_rate", "grasp_accuracy", "mutual_info", "silhouette", "calinski_harabasz",
                "davies_bouldin"]

@@ -83,7 +83,7 @@ def test_every_method_and_ablation_runs(method, value, pbr, tmp_path):
     record = json.loads(record_path.read_text())
     for split in ("val_ic", "test_ic", "test_cc"):
         metrics = record["metrics"][split]
-        assert 0 <= metrics["add_or_add_s_acc_0.1"] <= metrics["add_s_acc_0.3"] <= 1
+        assert 0 <= metrics["add_or_add_s_acc_0.1"] <= metrics["add_or_add_s_acc_0.3"] <= 1
         assert all(np.isfinite(v) for v in metrics.values())
         assert metrics["latency_s"] == pytest.approx(sum(metrics[f"latency_{s}_s"] for s in
                                                          ("segmentation", "adaptation", "registration",
