@@ -96,9 +96,12 @@ def dry_run(spec: Spec, runs: list[SweepRun]) -> None:
             print(f"  dataset {bench.name} ({preset}) is made first, into {location}")
     todo = sum(r.state == "queued" for r in runs)
     done = len(runs) - todo
+    known = todo - unknown
+    estimate = (f"the {known} with an estimate about {_minutes(core_seconds / 2)} on a 2-core machine like "
+                "the one measured (benchmarks/sweep/costs.py)" if known else "no estimate")
     print(f"{done} done ({sum(r.state == 'published' for r in runs)} of them published records to "
-          f"restore), {todo} to run: about {_minutes(core_seconds / 2)} on a 2-core machine like the one "
-          "measured (benchmarks/sweep/costs.py)" + (f"; {unknown} runs have no estimate" if unknown else ""))
+          f"restore), {todo} to run: {estimate}"
+          + (f"; {unknown} runs have no estimate" if unknown and known else ""))
 
 
 def _tables(board: Path) -> dict[str, bytes]:

@@ -124,3 +124,10 @@ def test_dry_run_prints_the_runs_and_their_cost_from_the_perf_figures(tmp_path, 
     assert "?  context-mean/distractor-small/seed-0" in out and "1 runs have no estimate" in out
     assert "0 done" in out and "2 to run" in out
     assert not (tmp_path / "runs").exists()
+
+
+def test_dry_run_with_no_measured_cost_says_so_rather_than_about_zero(tmp_path, capsys):
+    spec = _spec(tmp_path, '[[grid]]\ndataset = "distractor"\nmethod = "context-mean"\n', 'preset = "small"')
+    assert main(["sweep", spec, "--dry-run"]) == 0
+    out = capsys.readouterr().out
+    assert "1 to run: no estimate" in out and "about 0 min" not in out
