@@ -76,7 +76,7 @@ def dry_run(spec: Spec, runs: list[SweepRun]) -> None:
 
     print(f"{spec.path}: {len(runs)} runs at {spec.preset}, records in {spec.out}"
           + (f", published in {spec.publish}/results" if spec.publish else ""))
-    core_seconds, unknown = 0.0, 0
+    core_seconds, unknown, trained = 0.0, 0, set()
     for run in runs:
         p, estimate = run.prepared, ""
         state = {"skipped": "done", "published": "published"}.get(run.state, "to run")
@@ -87,6 +87,10 @@ def dry_run(spec: Spec, runs: list[SweepRun]) -> None:
             if cost is None:
                 unknown, estimate = unknown + 1, "?"
             else:
+                key = (p.cfg.method, p.cfg.dataset, p.cfg.preset, p.cfg.seed)
+                if cost.shared_training and key in trained:
+                    start = p.steps  # a model another run of the sweep trains and caches
+                trained.add(key)
                 core_seconds += cost.core_seconds(p.steps, start)
                 estimate = _minutes(cost.seconds(p.steps, start))
         print(f"  {state:<14} {estimate:>8}  {run.id}  ({p.steps} steps, threads {p.threads or 'default'})")
@@ -97,8 +101,9 @@ def dry_run(spec: Spec, runs: list[SweepRun]) -> None:
     todo = sum(r.state == "queued" for r in runs)
     done = len(runs) - todo
     known = todo - unknown
-    estimate = (f"the {known} with an estimate about {_minutes(core_seconds / 2)} on a 2-core machine like "
-                "the one measured (benchmarks/sweep/costs.py)" if known else "no estimate")
+    estimate = ((f"the {known} with an estimate " if unknown else "")
+                + f"about {_minutes(core_seconds / 2)} on a 2-core machine like the one measured "
+                "(benchmarks/sweep/costs.py)" if known else "no estimate")
     print(f"{done} done ({sum(r.state == 'published' for r in runs)} of them published records to "
           f"restore), {todo} to run: {estimate}"
           + (f"; {unknown} runs have no estimate" if unknown and known else ""))

@@ -18,6 +18,9 @@ class Cost:
     step_seconds: float
     eval_seconds: float
     cores: float  # of the 2 the run had when measured (0.5: four runs sharing them)
+    # the steps train a model cached by (method, dataset, preset, seed) and shared by the runs of
+    # that key (SA6D's base segmentor): only the first of them pays for them
+    shared_training: bool = False
 
     def seconds(self, steps: int, start: int = 0) -> float:
         """Wall time of the run from step ``start``, as measured."""
@@ -53,6 +56,13 @@ COSTS: dict[tuple[str, str, str], Cost] = {
         ("igml", "bottles", 0.226, 153), ("random", "bottles", 0.0, 84),
         ("dexnet-homogeneous", "letters-homogeneous", 0.148, 177),
         ("dexnet-homogeneous", "bottles-homogeneous", 0.146, 118))},
+    # The chapter-5 grid's seed-0 runs (PERF.md "Few-shot pose on the test80 sets", 2026-12-24/25, Zen 5
+    # VM): two single-threaded sweeps side by side, one per set; the base segmentor's 6,000 steps in
+    # 1,568-1,714 s, the evaluation of a configuration 18-934 s (207-217 s for the default 20 random
+    # references; 64 references take 4-5x, the true masks a tenth); gen6d-like learns nothing.
+    **{("sa6d", d, "small"): Cost(0.27, 210, 1, shared_training=True)
+       for d in ("fewshot-pbr", "fewshot-occlusion")},
+    **{("gen6d-like", d, "small"): Cost(0.0, 30, 1) for d in ("fewshot-pbr", "fewshot-occlusion")},
 }
 
 

@@ -131,3 +131,12 @@ def test_dry_run_with_no_measured_cost_says_so_rather_than_about_zero(tmp_path, 
     assert main(["sweep", spec, "--dry-run"]) == 0
     out = capsys.readouterr().out
     assert "1 to run: no estimate" in out and "about 0 min" not in out
+
+
+def test_dry_run_counts_a_shared_cached_training_once_per_dataset_and_seed(tmp_path, capsys):
+    spec = _spec(tmp_path, '[[grid]]\ndataset = "fewshot-pbr"\nmethod = "sa6d"\n'
+                 'hparams = { ablation = ["none", "no-rfm"] }\n', 'preset = "small"\nseeds = [0, 1]')
+    assert main(["sweep", spec, "--dry-run"]) == 0
+    lines = [line for line in capsys.readouterr().out.splitlines() if "to run" in line and "sa6d" in line]
+    # costs.py: the base segmentor's 6,000 steps (0.27 s each) are paid by the first run of each seed
+    assert [line.split()[2] for line in lines] == ["30", "4", "30", "4"]
