@@ -18,7 +18,6 @@ segment far below 1 is the base segmentor's (under- or over-segmentation).
 from __future__ import annotations
 
 import argparse
-import copy
 import sys
 from pathlib import Path
 
@@ -27,7 +26,7 @@ import torch
 
 from baselines.api import TaskSpec
 from baselines.sa6d import adaptation
-from baselines.sa6d.method import SA6D, _tensors
+from baselines.sa6d.method import SA6D
 from benchmarks.fewshot import segmentor_cache
 from benchmarks.fewshot.index import FewShotIndex
 from benchmarks.fewshot.task import FewShotTask
@@ -67,36 +66,23 @@ def diagnose(record_path: Path, split: str, objects: int = 0, positive: str | No
     w, h = index.size
     method = SA6D(TaskSpec((3, h, w), 12, "vector"), hparams, record.seed)
     method.net.load_state_dict(state)
-    hp = method.hparams
     tasks = range(len(index)) if not objects else np.linspace(0, len(index) - 1, objects).astype(int)
     found, ref_iou, pick_iou, best_iou, is_best, counts, truths = [], [], [], [], [], [], []
     for task in tasks:
         draw = index.draw(int(task), min(record.config["references"], index.available(int(task))),
                           record.config["selection"])
         episode = index.episode(int(task), draw, masks=True)
-        rgb, xyz, valid = _tensors(episode.ref_rgb, episode.ref_depth, episode.ref_K, method.device)
-        low, segments = method.segment(rgb, xyz, valid)
-        positive = adaptation.positive_segments(segments, episode.ref_K, episode.ref_t, hp["positive"],
-                                                xyz.numpy())
+        segments, positive, adapted, result = method.adapt_to(episode)
         found.extend(positive >= 0)
         ref_iou.extend(_iou(s == p, m) if p >= 0 else 0.0
                        for s, p, m in zip(segments, positive, episode.ref_masks, strict=True))
-        adapted = copy.deepcopy(method.net).train()
-        result = adaptation.adapt(adapted, rgb, xyz, torch.from_numpy(low), positive, hp["tau"],
-                                  hp["adapt_lr"], hp["stop_loss"], hp["max_iterations"], hp["adapt_layers"])
-        adapted.eval()
         for i, row in enumerate(draw.queries):
-            qrgb, qxyz, qvalid = _tensors(episode.query_rgb[i:i + 1], episode.query_depth[i:i + 1],
-                                          episode.query_K[i:i + 1], method.device)
-            seg_low, seg = method.segment(qrgb, qxyz, qvalid)
-            with torch.no_grad():
-                chosen, _ = adaptation.query_segment(adapted.embed(adapted.features(qrgb, qxyz)),
-                                                     torch.from_numpy(seg_low), result.target)
-            scores = _ious(seg[0], episode.query_masks[i])
+            seg, chosen, _ = method.query_choice(episode, i, adapted, result.target)
+            scores = _ious(seg, episode.query_masks[i])
             pick_iou.append(scores[chosen] if chosen >= 0 else 0.0)
             best_iou.append(scores.max())
             is_best.append(chosen == int(scores.argmax()))
-            counts.append(int(seg[0].max()) + 1)
+            counts.append(int(seg.max()) + 1)
             truths.append(len(np.unique(index.decoded(int(row))[2])))  # instances with the background
     return {"objects": len(tasks), "references": len(found), "queries": len(pick_iou),
             "reference centre on a segment": float(np.mean(found)),

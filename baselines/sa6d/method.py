@@ -132,6 +132,33 @@ class SA6D(Method):
         full[~valid.cpu()] = -1
         return segments, full.numpy()
 
+    def adapt_to(self, episode: FewShotEpisode
+                 ) -> tuple[np.ndarray, np.ndarray, UCNSegmentor, adaptation.Adapted]:
+        """The references' base segments (M, H, W), each one's positive segment id (-1: none), and a
+        copy of the segmentor adapted to them by Eq. 5.1 (in eval mode) with the adaptation's result."""
+        hp = self.hparams
+        rgb, xyz, valid = _tensors(episode.ref_rgb, episode.ref_depth, episode.ref_K, self.device)
+        low, segments = self.segment(rgb, xyz, valid)
+        positive = adaptation.positive_segments(segments, episode.ref_K, episode.ref_t, hp["positive"],
+                                                xyz.cpu().numpy())
+        adapted = copy.deepcopy(self.net).train()
+        result = adaptation.adapt(adapted, rgb, xyz, torch.from_numpy(low).to(self.device), positive,
+                                  hp["tau"], hp["adapt_lr"], hp["stop_loss"], hp["max_iterations"],
+                                  hp["adapt_layers"])
+        return segments, positive, adapted.eval(), result
+
+    def query_choice(self, episode: FewShotEpisode, i: int, adapted: UCNSegmentor, target: torch.Tensor
+                     ) -> tuple[np.ndarray, int, float]:
+        """Query i's base segments (H, W), the id of the one most similar to ``target`` (r*) under
+        ``adapted`` (-1: none) and the top-1/top-2 confidence."""
+        qrgb, qxyz, qvalid = _tensors(episode.query_rgb[i:i + 1], episode.query_depth[i:i + 1],
+                                      episode.query_K[i:i + 1], self.device)
+        seg_low, seg = self.segment(qrgb, qxyz, qvalid)
+        with torch.no_grad():
+            chosen, confidence = adaptation.query_segment(adapted.embed(adapted.features(qrgb, qxyz)),
+                                                          torch.from_numpy(seg_low).to(self.device), target)
+        return seg[0], chosen, confidence
+
     def predict(self, episode: FewShotEpisode) -> FewShotPrediction:  # type: ignore[override]
         hp = self.hparams
         true_masks = hp["masks"] == "gt"
@@ -142,15 +169,7 @@ class SA6D(Method):
             masks, result, adapted = episode.ref_masks, None, None
             positives = int(episode.ref_masks.any((1, 2)).sum())
         else:
-            rgb, xyz, valid = _tensors(episode.ref_rgb, episode.ref_depth, episode.ref_K, self.device)
-            low, segments = self.segment(rgb, xyz, valid)
-            positive = adaptation.positive_segments(segments, episode.ref_K, episode.ref_t, hp["positive"],
-                                                    xyz.cpu().numpy())
-            adapted = copy.deepcopy(self.net).train()
-            result = adaptation.adapt(adapted, rgb, xyz, torch.from_numpy(low).to(self.device), positive,
-                                      hp["tau"], hp["adapt_lr"], hp["stop_loss"], hp["max_iterations"],
-                                      hp["adapt_layers"])
-            adapted.eval()
+            segments, positive, adapted, result = self.adapt_to(episode)
             masks = (segments == positive[:, None, None]) & (positive[:, None, None] >= 0)
             positives = int((positive >= 0).sum())
         model = clouds.object_model(episode.ref_depth, episode.ref_K, episode.ref_R, episode.ref_t, masks,
@@ -175,15 +194,9 @@ class SA6D(Method):
             if true_masks:
                 local, confidence[i] = clouds.back_project(depth, K, episode.query_masks[i]), 1.0
             else:
-                qrgb, qxyz, qvalid = _tensors(episode.query_rgb[i:i + 1], episode.query_depth[i:i + 1],
-                                              episode.query_K[i:i + 1], self.device)
-                seg_low, seg = self.segment(qrgb, qxyz, qvalid)
-                with torch.no_grad():
-                    chosen, confidence[i] = adaptation.query_segment(
-                        adapted.embed(adapted.features(qrgb, qxyz)),
-                        torch.from_numpy(seg_low).to(self.device), result.target)
-                q_segments.append(seg[0])
-                local = clouds.back_project(depth, K, seg[0] == chosen) if chosen >= 0 else np.zeros((0, 3))
+                seg, chosen, confidence[i] = self.query_choice(episode, i, adapted, result.target)
+                q_segments.append(seg)
+                local = clouds.back_project(depth, K, seg == chosen) if chosen >= 0 else np.zeros((0, 3))
             seconds["segmentation"][i] = time.perf_counter() - tick
             R_out[i], t_out[i] = self._pose(episode, i, model, local, diameter, ref_crops, bank, seconds)
         segments_out = np.stack(q_segments) if q_segments else None  # none with the true masks
@@ -273,6 +286,33 @@ class Gen6DLike(Method):
 
     def train_step(self, batch: SegmentationBatch) -> dict[str, float]:  # type: ignore[override]  # noqa: ARG002
         return {}
+
+    def adapt_to(self, episode: FewShotEpisode
+                 ) -> tuple[np.ndarray, np.ndarray, UCNSegmentor, adaptation.Adapted]:
+        """The references' base segments (M, H, W), each one's positive segment id (-1: none), and a
+        copy of the segmentor adapted to them by Eq. 5.1 (in eval mode) with the adaptation's result."""
+        hp = self.hparams
+        rgb, xyz, valid = _tensors(episode.ref_rgb, episode.ref_depth, episode.ref_K, self.device)
+        low, segments = self.segment(rgb, xyz, valid)
+        positive = adaptation.positive_segments(segments, episode.ref_K, episode.ref_t, hp["positive"],
+                                                xyz.cpu().numpy())
+        adapted = copy.deepcopy(self.net).train()
+        result = adaptation.adapt(adapted, rgb, xyz, torch.from_numpy(low).to(self.device), positive,
+                                  hp["tau"], hp["adapt_lr"], hp["stop_loss"], hp["max_iterations"],
+                                  hp["adapt_layers"])
+        return segments, positive, adapted.eval(), result
+
+    def query_choice(self, episode: FewShotEpisode, i: int, adapted: UCNSegmentor, target: torch.Tensor
+                     ) -> tuple[np.ndarray, int, float]:
+        """Query i's base segments (H, W), the id of the one most similar to ``target`` (r*) under
+        ``adapted`` (-1: none) and the top-1/top-2 confidence."""
+        qrgb, qxyz, qvalid = _tensors(episode.query_rgb[i:i + 1], episode.query_depth[i:i + 1],
+                                      episode.query_K[i:i + 1], self.device)
+        seg_low, seg = self.segment(qrgb, qxyz, qvalid)
+        with torch.no_grad():
+            chosen, confidence = adaptation.query_segment(adapted.embed(adapted.features(qrgb, qxyz)),
+                                                          torch.from_numpy(seg_low).to(self.device), target)
+        return seg[0], chosen, confidence
 
     def predict(self, episode: FewShotEpisode) -> FewShotPrediction:  # type: ignore[override]
         diameter = self.hparams["diameter"] or episode.diameter
