@@ -287,33 +287,6 @@ class Gen6DLike(Method):
     def train_step(self, batch: SegmentationBatch) -> dict[str, float]:  # type: ignore[override]  # noqa: ARG002
         return {}
 
-    def adapt_to(self, episode: FewShotEpisode
-                 ) -> tuple[np.ndarray, np.ndarray, UCNSegmentor, adaptation.Adapted]:
-        """The references' base segments (M, H, W), each one's positive segment id (-1: none), and a
-        copy of the segmentor adapted to them by Eq. 5.1 (in eval mode) with the adaptation's result."""
-        hp = self.hparams
-        rgb, xyz, valid = _tensors(episode.ref_rgb, episode.ref_depth, episode.ref_K, self.device)
-        low, segments = self.segment(rgb, xyz, valid)
-        positive = adaptation.positive_segments(segments, episode.ref_K, episode.ref_t, hp["positive"],
-                                                xyz.cpu().numpy())
-        adapted = copy.deepcopy(self.net).train()
-        result = adaptation.adapt(adapted, rgb, xyz, torch.from_numpy(low).to(self.device), positive,
-                                  hp["tau"], hp["adapt_lr"], hp["stop_loss"], hp["max_iterations"],
-                                  hp["adapt_layers"])
-        return segments, positive, adapted.eval(), result
-
-    def query_choice(self, episode: FewShotEpisode, i: int, adapted: UCNSegmentor, target: torch.Tensor
-                     ) -> tuple[np.ndarray, int, float]:
-        """Query i's base segments (H, W), the id of the one most similar to ``target`` (r*) under
-        ``adapted`` (-1: none) and the top-1/top-2 confidence."""
-        qrgb, qxyz, qvalid = _tensors(episode.query_rgb[i:i + 1], episode.query_depth[i:i + 1],
-                                      episode.query_K[i:i + 1], self.device)
-        seg_low, seg = self.segment(qrgb, qxyz, qvalid)
-        with torch.no_grad():
-            chosen, confidence = adaptation.query_segment(adapted.embed(adapted.features(qrgb, qxyz)),
-                                                          torch.from_numpy(seg_low).to(self.device), target)
-        return seg[0], chosen, confidence
-
     def predict(self, episode: FewShotEpisode) -> FewShotPrediction:  # type: ignore[override]
         diameter = self.hparams["diameter"] or episode.diameter
         ref_crops = selector.reference_crops(episode.ref_rgb, episode.ref_K, episode.ref_t, diameter)
