@@ -82,7 +82,9 @@ class Task(Protocol):
 
     @property
     def record_config(self) -> dict[str, Any]:
-        """What the record's config says of the evaluation protocol."""
+        """What the record's config says of the evaluation protocol. A key that overwrites a
+        hyperparameter with its resolved value (few-shot ``references``) must come with
+        ``<name>_requested`` in the plan's config, which the runner compares on ``--resume``."""
         ...
 
     def evaluate(self, method: Method, split: str, device: str) -> dict[str, float]:

@@ -10,7 +10,7 @@ import torch
 
 from benchmarks.registry import DATASETS, METHODS, methods_for
 from benchmarks.regression.episodes import eval_batches
-from benchmarks.runner import Interrupted, RunConfig, ensure_dataset, run
+from benchmarks.runner import Interrupted, RunConfig, _check_hparams, ensure_dataset, run
 from benchmarks.task_index import TaskIndex
 from generators.errors import UsageError
 from tests.conftest import TOY_TINY_FINGERPRINT
@@ -313,3 +313,11 @@ def test_a_run_refuses_data_whose_bytes_differ_from_the_card_naming_the_shard(tm
     with pytest.raises(UsageError, match=rf"{shard.file}: sha256 differs from the card.*mvgen verify"):
         run(cfg, log=lambda m: None)
     assert not cfg.record_path().exists() and not cfg.checkpoint_dir().exists()
+
+
+def test_a_hyperparameter_the_task_resolved_is_compared_as_requested(tmp_path):
+    # few-shot references=0 runs with the dataset's 20 and records both: asking 0 again is the same run
+    recorded = {"references": 20, "references_requested": 0, "lr": 0.01}
+    _check_hparams(tmp_path / "r.json", recorded, {"references": 0, "lr": 0.01}, {})
+    with pytest.raises(UsageError, match=r"references 0 -> 20"):
+        _check_hparams(tmp_path / "r.json", recorded, {"references": 20, "lr": 0.01}, {})
