@@ -61,6 +61,8 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--init", default="random")
     parser.add_argument("--preset", default="small")
     parser.add_argument("--images", type=int, default=16, help="training images scored")
+    parser.add_argument("--train-images", type=int, default=None,
+                        help="train on the split's first N images only (the overfitting check; default: all)")
     parser.add_argument("--steps", type=int, default=600)
     parser.add_argument("--eval-every", type=int, default=100)
     parser.add_argument("--seed", type=int, default=0)
@@ -76,6 +78,10 @@ def main(argv: list[str] | None = None) -> int:
     dataset = ensure_dataset(bench, args.preset, log=lambda m: print(m, file=sys.stderr))
     size = args.input_size or options.input_size
     train, val = (SplitImages.load(dataset, s, size) for s in ("train", "val_ic"))
+    if args.train_images is not None:
+        if not 1 <= args.train_images <= len(train):
+            parser.error(f"--train-images must be 1-{len(train)}, got {args.train_images}")
+        train = subset(train, np.arange(args.train_images))
     fixed = subset(train, np.arange(min(args.images, len(train))))
     hparams = {"slots": options.slots, **entry.defaults.get(args.dataset, {}), "init": args.init,
                **_hparams(args.hparam)}

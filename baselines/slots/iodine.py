@@ -84,12 +84,13 @@ class Refinement(nn.Module):
 
 class IodineNet(nn.Module):
     def __init__(
-        self, init: nn.Module, encoder: nn.Module | None, latent: int, width: int, hidden: int
+        self, init: nn.Module, encoder: nn.Module | None, latent: int, width: int, hidden: int,
+        decoder: str = "upsample",
     ) -> None:
         super().__init__()
         self.encoder = encoder
         self.init = init
-        self.decoder = BroadcastDecoder(latent, width)
+        self.decoder = BroadcastDecoder(latent, width, kind=decoder)
         self.refine = Refinement(latent, width, hidden)
 
 
@@ -130,7 +131,7 @@ class Iodine(SlotMethod):
             raise ValueError(f"iodine cannot take init={hp['init']}: {self.rules['init'].note}")
         encoder = None if hp["init"] == "random" else Encoder(hp["width"], hp["dim"])
         init = self.make_init(hp["dim"], 2 * hp["latent"])
-        return IodineNet(init, encoder, hp["latent"], hp["width"], hp["hidden"])
+        return IodineNet(init, encoder, hp["latent"], hp["width"], hp["hidden"], hp["decoder"])
 
     def forward(self, images: Tensor, slots: int | None, iterations: int | None) -> Output:
         net, hp = self.net, self.hparams

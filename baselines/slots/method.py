@@ -19,7 +19,7 @@ from torch import Tensor, nn
 from baselines.api import DiscoveryBatch, DiscoveryPrediction, Method, TaskSpec
 from baselines.hyperparameters import AT_LEAST_ONE, POSITIVE, Rule
 from baselines.slots import inits
-from baselines.slots.networks import check_size
+from baselines.slots.networks import DECODERS, check_size
 
 EVAL_STREAM = 2**31 - 1
 
@@ -28,6 +28,7 @@ COMMON_DEFAULTS: dict[str, Any] = {
     "slots": 5,  # K (the discovery kind sets the dataset's: 5 dsprites and chairs, 7 clevr6)
     "width": 32,  # CNN channels (paper 64)
     "hidden": 64,  # MLP hidden units
+    "decoder": "upsample",  # the spatial broadcast decoder's grid (networks.DECODERS)
     "warmup": 200,  # steps of linear learning-rate warm-up (paper 10,000 of 500,000)
     "half_life": 5000,  # steps over which the learning rate halves (paper 100,000)
     "seeds": 20,  # mean-shift starts
@@ -42,6 +43,7 @@ COMMON_RULES: dict[str, Rule] = {
     "slots": AT_LEAST_ONE,
     "width": AT_LEAST_ONE,
     "hidden": AT_LEAST_ONE,
+    "decoder": Rule(choices=DECODERS),
     "warmup": Rule(0),
     "half_life": POSITIVE,
     "seeds": AT_LEAST_ONE,
@@ -75,7 +77,7 @@ class SlotMethod(Method):
         super().__init__(spec, hparams, seed, device, precision)
         if spec.input_shape[0] != 3:
             raise ValueError(f"{self.name} takes RGB images, got {spec.input_shape[0]} channels")
-        check_size(spec.input_shape)
+        check_size(spec.input_shape, self.hparams["decoder"])
         self.net = self.build().to(self.device)
         self.opt = torch.optim.Adam(self.net.parameters(), lr=self.hparams["lr"])
         warmup, half_life = self.hparams["warmup"], self.hparams["half_life"]

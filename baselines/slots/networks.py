@@ -78,29 +78,39 @@ class Encoder(nn.Module):
         return self.head(self.norm(x))
 
 
-class BroadcastDecoder(nn.Module):
-    """(B, S, dim) slots -> (B, S, channels, H, W): each slot decoded on its own."""
+DECODERS = ("upsample", "broadcast")
 
-    def __init__(self, dim: int, width: int, channels: int = 4) -> None:
+
+class BroadcastDecoder(nn.Module):
+    """(B, S, dim) slots -> (B, S, channels, H, W): each slot decoded on its own. ``upsample``
+    (the paper's CLEVR decoder) broadcasts onto an (H/8, W/8) grid and upsamples it with three
+    stride-2 transposed convolutions; ``broadcast`` (its Multi-dSprites decoder, Watters et al.'s
+    spatial broadcast) broadcasts onto the full (H, W) grid and applies three convolutions there."""
+
+    def __init__(self, dim: int, width: int, channels: int = 4, kind: str = "upsample") -> None:
         super().__init__()
+        self.upsamplings = UPSAMPLINGS if kind == "upsample" else 0
         self.position = SoftPosition(dim)
         layers: list[nn.Module] = []
-        for i in range(UPSAMPLINGS):
-            layers += [nn.ConvTranspose2d(dim if i == 0 else width, width, 4, stride=2, padding=1), nn.ReLU()]
+        for i in range(3):
+            layer = (nn.ConvTranspose2d(dim if i == 0 else width, width, 4, stride=2, padding=1)
+                     if self.upsamplings else nn.Conv2d(dim if i == 0 else width, width, KERNEL,
+                                                        padding=KERNEL // 2))
+            layers += [layer, nn.ReLU()]
         layers.append(nn.Conv2d(width, channels, KERNEL, padding=KERNEL // 2))
         self.net = glorot_(nn.Sequential(*layers))
 
     def forward(self, slots: Tensor, size: tuple[int, int]) -> Tensor:
         b, s, d = slots.shape
-        h, w = size[0] >> UPSAMPLINGS, size[1] >> UPSAMPLINGS
+        h, w = size[0] >> self.upsamplings, size[1] >> self.upsamplings
         x = slots.reshape(b * s, d, 1, 1).expand(-1, -1, h, w)
         out = self.net(self.position(x))
         return out.reshape(b, s, *out.shape[1:])
 
 
-def check_size(size: tuple[int, ...]) -> None:
+def check_size(size: tuple[int, ...], decoder: str = "upsample") -> None:
     """A `ValueError` unless the decoder can make (H, W) images."""
-    step = 1 << UPSAMPLINGS
+    step = 1 << UPSAMPLINGS if decoder == "upsample" else 1
     if size[-1] % step or size[-2] % step:
         raise ValueError(f"slot decoders need images a multiple of {step} pixels, got {size[-2]}x{size[-1]}")
 

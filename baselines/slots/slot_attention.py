@@ -60,12 +60,12 @@ class SlotAttentionModule(nn.Module):
 
 
 class SlotAttentionNet(nn.Module):
-    def __init__(self, init: nn.Module, width: int, dim: int, hidden: int) -> None:
+    def __init__(self, init: nn.Module, width: int, dim: int, hidden: int, decoder: str = "upsample") -> None:
         super().__init__()
         self.encoder = Encoder(width, dim)
         self.init = init
         self.attention = SlotAttentionModule(dim, hidden)
-        self.decoder = BroadcastDecoder(dim, width)
+        self.decoder = BroadcastDecoder(dim, width, kind=decoder)
 
 
 class SlotAttention(SlotMethod):
@@ -83,7 +83,7 @@ class SlotAttention(SlotMethod):
     def build(self) -> nn.Module:
         hp = self.hparams
         init = self.make_init(hp["dim"], hp["dim"])
-        return SlotAttentionNet(init, hp["width"], hp["dim"], hp["hidden"])
+        return SlotAttentionNet(init, hp["width"], hp["dim"], hp["hidden"], hp["decoder"])
 
     def forward(self, images: Tensor, slots: int | None, iterations: int | None) -> Output:
         net = self.net

@@ -104,6 +104,20 @@ def test_images_the_decoder_cannot_make_are_refused():
 
 
 @pytest.mark.parametrize("host,extra", HOSTS)
+def test_the_full_resolution_broadcast_decoder_takes_any_size_and_trains(host, extra):
+    torch.manual_seed(0)
+    hparams = {**SMALL, **extra, "slots": 2, "lr": 3e-3, "decoder": "broadcast"}
+    method = host(TaskSpec((3, 12, 14), 0), hparams)
+    assert not any(isinstance(m, torch.nn.ConvTranspose2d) for m in method.net.decoder.modules())
+    batch = DiscoveryBatch(images()[:, :, 2:14, 1:15].contiguous())
+    first = method.train_step(batch)["loss"]
+    for _ in range(15):
+        last = method.train_step(batch)["loss"]
+    assert last < first
+    assert method.predict(batch).masks.shape == (4, 2, 12, 14)
+
+
+@pytest.mark.parametrize("host,extra", HOSTS)
 def test_bf16_trains_and_predicts_in_float32(host, extra):
     torch.manual_seed(0)
     method = host(SPEC, {**SMALL, **extra, "init": "meanshift"}, precision="bf16")
