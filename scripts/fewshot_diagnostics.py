@@ -70,7 +70,7 @@ def diagnose(record_path: Path, split: str, objects: int = 0, positive: str | No
     found, ref_iou, pick_iou, best_iou, is_best, counts, truths = [], [], [], [], [], [], []
     for task in tasks:
         draw = index.draw(int(task), min(record.config["references"], index.available(int(task))),
-                          record.config["selection"])
+                          record.config["selection"], record.seed)
         episode = index.episode(int(task), draw, masks=True)
         segments, positive, adapted, result = method.adapt_to(episode)
         found.extend(positive >= 0)

@@ -95,7 +95,9 @@ class FewShotIndex:
         """Reference images ``task`` has (its images outside its query scenes)."""
         return len(self._queries(task)[1])
 
-    def draw(self, task: int, references: int, selection: str) -> Draw:
+    def draw(self, task: int, references: int, selection: str, seed: int = 0) -> Draw:
+        """``task``'s queries (fixed: the split's test set) and ``references`` of its other images,
+        drawn by the run's ``seed`` (seed 0 is the draw every record before 2026-12-25 was made on)."""
         queries, candidates = self._queries(task)
         if references > len(candidates):
             category, instance = self.task_keys[task]
@@ -105,7 +107,8 @@ class FewShotIndex:
                 f"{min(self.available(t) for t in range(len(self)))})")
         rows, slots = candidates[:, 0], candidates[:, 1]
         directions = protocol.viewpoints(self.R[rows, slots], self.t[rows, slots])
-        rng = eval_rng(task, (protocol.DEFAULT_REFERENCES, references))  # apart from the query draw
+        # apart from the query draw; a seed > 0 its own stream, seed 0 the one it always was
+        rng = eval_rng(task, (protocol.DEFAULT_REFERENCES, references) + ((seed,) if seed else ()))
         chosen = protocol.draw_references(candidates, directions, references, selection, rng)
         return Draw(queries, rows[chosen], slots[chosen], len(candidates))
 

@@ -129,11 +129,8 @@ class FewShotTask:
         # every draw now: too many references is a usage error before any training. val_ic (checkpoint
         # selection only) keeps 12 images per object where the test splits have more (MCMS'
         # --test-images-per-object), so each of its objects gets as many as it has, up to the setting
-        self.draws: dict[str, list[Draw]] = {
-            s: [self.indexes[s].draw(t, min(self.references, self.indexes[s].available(t))
-                                     if s not in tested else self.references, selection)
-                for t in range(len(self.indexes[s]))]
-            for s in self.eval_splits}
+        self.tested, self.selection = tested, selection
+        self.draws: dict[str, list[Draw]] = self._draw(0)  # redrawn by `train_episodes`' seed
         counts = ", ".join(f"{s} {len(self.indexes[s])}" for s in self.eval_splits)
         how = "the default" if not requested else "as asked"
         capped = sum(len(d.references) < self.references for s, ds in self.draws.items() for d in ds)
@@ -151,7 +148,17 @@ class FewShotTask:
         self.stored = False  # the trained segmentor is in the cache
         self.lock: segmentor_cache.TrainingLock | None = None  # held while this run trains it
 
+    def _draw(self, seed: int) -> dict[str, list[Draw]]:
+        """Every evaluation split's reference draws for the run's ``seed`` (the issue's protocol: the
+        seeds are the reference draw and the segmentor's training)."""
+        return {s: [self.indexes[s].draw(t, min(self.references, self.indexes[s].available(t))
+                                         if s not in self.tested else self.references, self.selection, seed)
+                    for t in range(len(self.indexes[s]))]
+                for s in self.eval_splits}
+
     def train_episodes(self, seed: int, steps: int, start: int) -> torch.utils.data.Dataset:
+        if seed:
+            self.draws = self._draw(seed)
         cached = None
         if "segmentor" in self.plan.config:
             self.key = segmentor_cache.fingerprint(self.dataset.card.fingerprint, seed, steps,

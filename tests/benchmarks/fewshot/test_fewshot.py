@@ -66,6 +66,22 @@ def test_queries_are_never_references_nor_in_their_scenes(pbr):
                 index.draw(task, index.available(task) + 1, "random")
 
 
+def test_the_seed_draws_the_references_and_never_the_queries(pbr):
+    """The issue's seeds are the reference draw and the segmentor's training: a seed draws its own
+    references (reproducibly; seed 0 the stream every earlier record used) and the same queries."""
+    index = FewShotIndex(pbr, "test_ic")
+    differ = 0
+    for task in range(len(index)):
+        n = index.available(task) // 2
+        for selection in ("random", "fps"):
+            zero, one = index.draw(task, n, selection), index.draw(task, n, selection, seed=1)
+            assert np.array_equal(zero.queries, one.queries)
+            assert np.array_equal(one.references, index.draw(task, n, selection, seed=1).references)
+            assert np.array_equal(zero.references, index.draw(task, n, selection, seed=0).references)
+            differ += not np.array_equal(zero.references, one.references)
+    assert differ > 0
+
+
 SMOKE = [("sa6d", ablation) for ablation in ("none", "no-rpm", "no-rfm", "icp-only")] + [
     ("gen6d-like", d) for d in (0.0, 0.1, 0.5)]
 
