@@ -11,6 +11,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from baselines.sa6d.method import Gen6DLike
 from benchmarks.cli import main
 from benchmarks.fewshot import protocol
 from benchmarks.fewshot.index import FewShotIndex
@@ -80,6 +81,17 @@ def test_the_seed_draws_the_references_and_never_the_queries(pbr):
             assert np.array_equal(zero.references, index.draw(task, n, selection, seed=0).references)
             differ += not np.array_equal(zero.references, one.references)
     assert differ > 0
+
+
+def test_the_run_s_seed_reaches_the_task_s_draws(pbr):
+    bench = DATASETS.get("fewshot-pbr")
+    plan = FewShotTask.plan(bench, {}, 1, Gen6DLike.defaults, {"references": 1}, "tiny", None)
+    task = FewShotTask(bench, pbr, plan)
+    zero = {s: [d.references.tolist() for d in ds] for s, ds in task.draws.items()}
+    task.train_episodes(0, 1, 0)
+    assert {s: [d.references.tolist() for d in ds] for s, ds in task.draws.items()} == zero
+    task.train_episodes(1, 1, 0)
+    assert {s: [d.references.tolist() for d in ds] for s, ds in task.draws.items()} != zero
 
 
 SMOKE = [("sa6d", ablation) for ablation in ("none", "no-rpm", "no-rfm", "icp-only")] + [
