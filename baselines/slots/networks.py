@@ -81,6 +81,11 @@ class Encoder(nn.Module):
 DECODERS = ("upsample", "broadcast")
 
 
+def upsamplings(decoder: str) -> int:
+    """The stride-2 layers of ``decoder``: its grid is the image's size over 2 to that power."""
+    return UPSAMPLINGS if decoder == "upsample" else 0
+
+
 class BroadcastDecoder(nn.Module):
     """(B, S, dim) slots -> (B, S, channels, H, W): each slot decoded on its own. ``upsample``
     (the paper's CLEVR decoder) broadcasts onto an (H/8, W/8) grid and upsamples it with three
@@ -89,13 +94,13 @@ class BroadcastDecoder(nn.Module):
 
     def __init__(self, dim: int, width: int, channels: int = 4, kind: str = "upsample") -> None:
         super().__init__()
-        self.upsamplings = UPSAMPLINGS if kind == "upsample" else 0
+        self.upsamplings = upsamplings(kind)
         self.position = SoftPosition(dim)
         layers: list[nn.Module] = []
-        for i in range(3):
-            layer = (nn.ConvTranspose2d(dim if i == 0 else width, width, 4, stride=2, padding=1)
-                     if self.upsamplings else nn.Conv2d(dim if i == 0 else width, width, KERNEL,
-                                                        padding=KERNEL // 2))
+        for i in range(UPSAMPLINGS):  # as many hidden layers in either decoder
+            into = dim if i == 0 else width
+            layer = (nn.ConvTranspose2d(into, width, 4, stride=2, padding=1) if self.upsamplings
+                     else nn.Conv2d(into, width, KERNEL, padding=KERNEL // 2))
             layers += [layer, nn.ReLU()]
         layers.append(nn.Conv2d(width, channels, KERNEL, padding=KERNEL // 2))
         self.net = glorot_(nn.Sequential(*layers))
@@ -110,7 +115,7 @@ class BroadcastDecoder(nn.Module):
 
 def check_size(size: tuple[int, ...], decoder: str = "upsample") -> None:
     """A `ValueError` unless the decoder can make (H, W) images."""
-    step = 1 << UPSAMPLINGS if decoder == "upsample" else 1
+    step = 1 << upsamplings(decoder)
     if size[-1] % step or size[-2] % step:
         raise ValueError(f"slot decoders need images a multiple of {step} pixels, got {size[-2]}x{size[-1]}")
 

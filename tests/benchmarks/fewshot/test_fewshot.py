@@ -87,11 +87,15 @@ def test_the_run_s_seed_reaches_the_task_s_draws(pbr):
     bench = DATASETS.get("fewshot-pbr")
     plan = FewShotTask.plan(bench, {}, 1, Gen6DLike.defaults, {"references": 1}, "tiny", None)
     task = FewShotTask(bench, pbr, plan)
-    zero = {s: [d.references.tolist() for d in ds] for s, ds in task.draws.items()}
+
+    def references():
+        return {s: [d.references.tolist() for d in ds] for s, ds in task.draws.items()}
+
+    zero = references()
     task.train_episodes(0, 1, 0)
-    assert {s: [d.references.tolist() for d in ds] for s, ds in task.draws.items()} == zero
+    assert references() == zero
     task.train_episodes(1, 1, 0)
-    assert {s: [d.references.tolist() for d in ds] for s, ds in task.draws.items()} != zero
+    assert references() != zero
 
 
 SMOKE = [("sa6d", ablation) for ablation in ("none", "no-rpm", "no-rfm", "icp-only")] + [
