@@ -96,6 +96,7 @@ class SA6D(Method):
             torch.manual_seed(seed)
             self.net = UCNSegmentor(hp["width"], hp["dim"], hp["scale"]).to(self.device)
         self.opt = torch.optim.Adam(self.net.parameters(), lr=hp["lr"])
+        self.trained_steps = 0  # the segmentor's own steps (a checkpoint's: the step it was saved at)
         self.last_adaptation: dict[str, float] = {}
 
     @classmethod
@@ -116,6 +117,7 @@ class SA6D(Method):
         self.opt.zero_grad()
         loss.backward()
         self.opt.step()
+        self.trained_steps += 1
         return {"loss": float(loss.detach()), "intra": float(intra.detach()), "inter": float(inter.detach())}
 
     @torch.no_grad()
@@ -242,11 +244,12 @@ class SA6D(Method):
         return pose[:3, :3], pose[:3, 3]
 
     def state_dict(self) -> dict[str, Any]:
-        return {"net": self.net.state_dict(), "opt": self.opt.state_dict()}
+        return {"net": self.net.state_dict(), "opt": self.opt.state_dict(), "steps": self.trained_steps}
 
     def load_state_dict(self, state: dict[str, Any]) -> None:
         self.net.load_state_dict(state["net"])
         self.opt.load_state_dict(state["opt"])
+        self.trained_steps = int(state.get("steps", 0))  # a checkpoint saved before it counted: 0
 
     def segmentor_state(self) -> dict[str, torch.Tensor]:
         """The base segmentor's weights (what `benchmarks.fewshot` caches by its fingerprint)."""

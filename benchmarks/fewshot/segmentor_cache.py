@@ -6,7 +6,9 @@ dataset's fingerprint), the seed, the steps, the images per step, the method's s
 hyperparameters (``SEGMENTOR_HPARAMS``) and the segmentor's version (it trains in float32 whatever
 ``--precision`` says, so precision is not part of it). Every run of a method
 with those (SA6D and each of its ablations) loads it instead of training again; the first run that
-trains it stores the weights it selected on ``val_ic``. Files load with ``weights_only=True``.
+trains it stores the weights it selected on ``val_ic``, and beside them ``<fingerprint>.json`` with the
+step they were selected at (``selected_step``), which the records of the runs that load it carry.
+Files load with ``weights_only=True``.
 
 A run that trains a segmentor holds ``<fingerprint>.lock`` (`TrainingLock`, an advisory ``flock``)
 until it has stored it, so that a second run of the same segmentor (a sweep's ablation beside its
@@ -47,12 +49,25 @@ def load(key: str) -> dict[str, torch.Tensor] | None:
     return torch.load(file, weights_only=True) if file.exists() else None
 
 
-def store(key: str, state: dict[str, torch.Tensor]) -> None:
-    """Atomically (temporary name, rename): a concurrent run sees the whole file or none."""
+def selected_step(key: str) -> int | None:
+    """The training step the cached weights were selected at (None for a file cached without it)."""
+    file = path(key).with_suffix(".json")
+    return json.loads(file.read_text())["selected_step"] if file.exists() else None
+
+
+def store(key: str, state: dict[str, torch.Tensor], step: int | None = None) -> None:
+    """Atomically (temporary name, rename): a concurrent run sees the whole file or none; the
+    step's file first, so that a run that finds the weights finds it too."""
     file = path(key)
     file.parent.mkdir(parents=True, exist_ok=True)
+    if step is not None:
+        _replace(file.with_suffix(".json"), lambda tmp: tmp.write_text(json.dumps({"selected_step": step})))
+    _replace(file, lambda tmp: torch.save({k: v.detach().cpu() for k, v in state.items()}, tmp))
+
+
+def _replace(file: Path, write) -> None:
     tmp = file.with_name(f".{file.name}.{os.getpid()}.tmp")
-    torch.save({k: v.detach().cpu() for k, v in state.items()}, tmp)
+    write(tmp)
     os.replace(tmp, file)
 
 

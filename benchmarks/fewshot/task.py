@@ -143,6 +143,7 @@ class FewShotTask:
         self.spec = TaskSpec((3, h, w), 12, "vector")
         self.key: str | None = None
         self.cached = False
+        self.segmentor_step: int | None = None  # the step the segmentor in use was selected at
         self.per_category: dict[str, dict[str, dict[str, float]]] = {}
         self._val_memo: dict[str, float] | None = None
         self.stored = False  # the trained segmentor is in the cache
@@ -173,6 +174,7 @@ class FewShotTask:
                 if cached is not None:
                     self.lock.release()
             self.cached = cached is not None
+            self.segmentor_step = segmentor_cache.selected_step(self.key) if self.cached else None
             _say(f"base segmentor {self.key[:12]}: " + (
                 "cached, trained no further" if self.cached else
                 f"training {steps - start} steps (to step {steps}), then cached at "
@@ -189,7 +191,8 @@ class FewShotTask:
         if (split in TEST_SPLITS and self.key and not self.cached and not self.stored
                 and hasattr(method, "segmentor_state")):
             # the runner has loaded the checkpoint selected on val_ic: that segmentor is the one to keep
-            segmentor_cache.store(self.key, method.segmentor_state())
+            self.segmentor_step = getattr(method, "trained_steps", None)
+            segmentor_cache.store(self.key, method.segmentor_state(), self.segmentor_step)
             self.stored = True
             if self.lock is not None:
                 self.lock.release()
@@ -210,7 +213,8 @@ class FewShotTask:
     def record_config(self) -> dict[str, Any]:
         return {"references": self.references, "query_scenes": self.options.query_scenes,
                 "val_objects": self.options.val_objects, "images_per_step": self.options.images_per_step,
-                **({"segmentor_fingerprint": self.key, "segmentor_cached": self.cached} if self.key else {})}
+                **({"segmentor_fingerprint": self.key, "segmentor_cached": self.cached,
+                    "segmentor_step": self.segmentor_step} if self.key else {})}
 
     def metric_info(self) -> dict[str, dict[str, Any]]:
         return {m: {"higher_is_better": HIGHER_IS_BETTER[m], "label": LABELS[m]} for m in self.bench.metrics}

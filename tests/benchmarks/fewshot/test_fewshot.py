@@ -138,6 +138,8 @@ def test_the_base_segmentor_is_trained_once_and_reused(pbr, tmp_path):
                      for d in ("a", "b"))
     assert not first["segmentor_cached"] and second["segmentor_cached"]
     assert first["segmentor_fingerprint"] == second["segmentor_fingerprint"]
+    # the run that loads it names the step the segmentor was selected at, not its own bookkeeping
+    assert first["segmentor_step"] == first["best_step"] == second["segmentor_step"] == 2
 
 
 @pytest.mark.parametrize("hparam,message", [("references=3", "allows at most 2"),

@@ -1,5 +1,6 @@
-"""The segmentor cache's training lock: a second run of the same segmentor waits for the first and
-finds it stored; a holder that dies without storing lets the waiting run go on (and train it)."""
+"""The segmentor cache: the selected step stored beside the weights, and the training lock (a second
+run of the same segmentor waits for the first and finds it stored; a holder that dies without storing
+lets the waiting run go on and train it)."""
 
 from __future__ import annotations
 
@@ -52,3 +53,12 @@ def test_a_holder_that_dies_without_storing_releases_the_lock(tmp_path, monkeypa
     lock = segmentor_cache.TrainingLock(KEY)
     lock.acquire(lambda: (_ for _ in ()).throw(AssertionError("nobody holds it now")))
     lock.release()
+
+
+def test_the_selected_step_is_stored_beside_the_weights(tmp_path, monkeypatch):
+    monkeypatch.setenv("MVSUITE_HOME", str(tmp_path))
+    segmentor_cache.store(KEY, {"w": torch.ones(2)})
+    assert segmentor_cache.selected_step(KEY) is None  # cached without it: unknown, not 0
+    segmentor_cache.store(KEY, {"w": torch.ones(2)}, step=2400)
+    assert segmentor_cache.selected_step(KEY) == 2400
+    assert sorted(p.name for p in (tmp_path / "segmentors").iterdir()) == [f"{KEY}.json", f"{KEY}.pt"]

@@ -1,0 +1,42 @@
+"""`scripts/chapter5_tables.py`: the chapter-5 tables over the seeds published, mean ± sample
+standard deviation, the mean alone for one seed, and the segmentor's selected step by seed."""
+
+from __future__ import annotations
+
+from leaderboard.records import write_record
+from scripts.chapter5_tables import load, main_table, seed_table
+from tests.leaderboard.factory import make_record
+
+INFO = {"add_or_add_s_acc_0.1": {"higher_is_better": True, "label": "ADD(-S)-0.1d"},
+        "add_or_add_s": {"higher_is_better": False, "label": "ADD(-S) (m)"},
+        "latency_s": {"higher_is_better": False, "label": "latency (s)"},
+        "ari": {"higher_is_better": True, "label": "ARI"}}
+
+
+def _record(dataset: str, seed: int, ic: float, cc: float, **config):
+    metrics = {s: {"add_or_add_s_acc_0.1": v, "add_or_add_s": 0.1, "latency_s": 1.0, "ari": 0.5}
+               for s, v in (("test_ic", ic), ("test_cc", cc))}
+    return make_record("sa6d", seed, dataset=dataset, preset="small", headline="add_or_add_s_acc_0.1",
+                       metric_info=INFO, metrics=metrics, label="sa6d", config={"best_step": 600, **config})
+
+
+def test_cells_are_the_mean_and_sample_sd_over_the_seeds(tmp_path):
+    runs = [("fewshot-pbr", 0, 0.10, 0.20, {}), ("fewshot-pbr", 1, 0.20, 0.20, {}),
+            ("fewshot-occlusion", 0, 0.05, 0.0, {})]
+    for dataset, seed, ic, cc, config in runs:
+        write_record(_record(dataset, seed, ic, cc, **config),
+                     tmp_path / f"sa6d--{dataset}-small--seed-{seed}.json")
+    row = next(line for line in main_table(load(tmp_path, "small")) if line.startswith("| sa6d |"))
+    # pbr IC: 10 and 20 -> 15 ± 7.1 (n - 1); CC: 20 ± 0.0; occlusion one seed: the mean alone
+    assert row.startswith("| sa6d | 15.0 ± 7.1 | 20.0 ± 0.0 | 5.0 | 0.0 | 62 | 35 |"), row
+    assert row.endswith("| 0,1; 0 |")
+
+
+def test_the_seed_table_names_the_cached_segmentor_s_own_step(tmp_path):
+    runs = [(0, {"segmentor_cached": False, "best_step": 2400}),
+            (1, {"segmentor_cached": True, "segmentor_step": 6000}), (2, {"segmentor_cached": True})]
+    for seed, config in runs:
+        write_record(_record("fewshot-pbr", seed, 0.1, 0.1, **config),
+                     tmp_path / f"sa6d--fewshot-pbr-small--seed-{seed}.json")
+    steps = [line.rsplit("|", 2)[1].strip() for line in seed_table(load(tmp_path, "small"))[2:]]
+    assert steps == ["2400; –", "6000 (cached); –", "cached; –"]
