@@ -2,12 +2,14 @@
 sample standard deviation (n − 1) over the seeds of that configuration and set, the mean alone for
 one seed.
 
-    .venv/bin/python scripts/chapter5_tables.py [--results leaderboard/results] [--preset small]
+    .venv/bin/python scripts/chapter5_tables.py [--results DIR] [--preset small] [--costs SEED]
 
 Prints three Markdown tables: the Table 5.1/5.4 rows beside the thesis' numbers, the Fig. 5.5 curves
 (references and adaptation iterations) and the full method seed by seed (with the query ARI of its
-base segmentor and the step it was selected at). Reads the records with `leaderboard.records` (a
-malformed one is an error, exit 2) and the thesis' numbers from `leaderboard.thesis`.
+base segmentor and the step it was selected at); with ``--costs SEED``, that seed's evaluation
+seconds and latency per configuration instead (``benchmarks/PERF.md``'s). Reads the records of DIR
+(default ``leaderboard/results``) with `leaderboard.records` (a malformed one is an error, exit 2)
+and the thesis' numbers from `leaderboard.thesis`.
 """
 
 from __future__ import annotations
@@ -120,6 +122,22 @@ def seed_table(records: Records) -> list[str]:
     return lines
 
 
+def cost_table(records: Records, seed: int) -> list[str]:
+    """``benchmarks/PERF.md``'s: each configuration's evaluation seconds and mean latency per
+    ``test_ic`` query at one seed."""
+    lines = [f"| configuration, seed {seed} | eval s (pbr / occlusion) "
+             "| s / query, test_ic (pbr / occlusion) |",
+             "| --- | ---: | ---: |"]
+    for label in sorted({label for label, _ in records}):
+        runs = [records.get((label, d), {}).get(seed) for d in SETS]
+        if all(r is None for r in runs):
+            continue
+        seconds = " / ".join("–" if r is None else f"{r.eval_seconds:,.0f}" for r in runs)
+        latency = " / ".join("–" if r is None else f"{r.metrics['test_ic']['latency_s']:.2f}" for r in runs)
+        lines.append(f"| {label} | {seconds} | {latency} |")
+    return lines
+
+
 def _selected_step(record: ResultRecord) -> str:
     """The step the run's base segmentor was selected at: the run's own when it trained it, the
     cache's when it loaded it (``cached`` where a cache older than that record keeps none)."""
@@ -134,6 +152,7 @@ def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     parser.add_argument("--results", type=Path, default=Path("leaderboard/results"))
     parser.add_argument("--preset", default="small")
+    parser.add_argument("--costs", type=int, metavar="SEED", help="print that seed's cost table instead")
     args = parser.parse_args(argv)
     if not args.results.is_dir():
         print(f"error: {args.results}: no such folder", file=sys.stderr)
@@ -146,7 +165,9 @@ def main(argv: list[str] | None = None) -> int:
     if not records:
         print(f"error: {args.results}: no few-shot records at {args.preset}", file=sys.stderr)
         return 2
-    for table in (main_table(records), curve_table(records), seed_table(records)):
+    tables = ([cost_table(records, args.costs)] if args.costs is not None
+              else [main_table(records), curve_table(records), seed_table(records)])
+    for table in tables:
         print("\n".join(table), end="\n\n")
     return 0
 
