@@ -4,7 +4,7 @@ standard deviation, the mean alone for one seed, and the segmentor's selected st
 from __future__ import annotations
 
 from leaderboard.records import write_record
-from scripts.chapter5_tables import load, main_table, seed_table
+from scripts.chapter5_tables import cost_table, load, main_table, seed_table
 from tests.leaderboard.factory import make_record
 
 INFO = {"add_or_add_s_acc_0.1": {"higher_is_better": True, "label": "ADD(-S)-0.1d"},
@@ -13,11 +13,12 @@ INFO = {"add_or_add_s_acc_0.1": {"higher_is_better": True, "label": "ADD(-S)-0.1
         "ari": {"higher_is_better": True, "label": "ARI"}}
 
 
-def _record(dataset: str, seed: int, ic: float, cc: float, **config):
+def _record(dataset: str, seed: int, ic: float, cc: float, eval_seconds: float = 1.25, **config):
     metrics = {s: {"add_or_add_s_acc_0.1": v, "add_or_add_s": 0.1, "latency_s": 1.0, "ari": 0.5}
                for s, v in (("test_ic", ic), ("test_cc", cc))}
     return make_record("sa6d", seed, dataset=dataset, preset="small", headline="add_or_add_s_acc_0.1",
-                       metric_info=INFO, metrics=metrics, label="sa6d", config={"best_step": 600, **config})
+                       metric_info=INFO, metrics=metrics, label="sa6d", config={"best_step": 600, **config},
+                       eval_seconds=eval_seconds)
 
 
 def test_cells_are_the_mean_and_sample_sd_over_the_seeds(tmp_path):
@@ -40,3 +41,10 @@ def test_the_seed_table_names_the_cached_segmentor_s_own_step(tmp_path):
                      tmp_path / f"sa6d--fewshot-pbr-small--seed-{seed}.json")
     steps = [line.rsplit("|", 2)[1].strip() for line in seed_table(load(tmp_path, "small"))[2:]]
     assert steps == ["2400; –", "6000 (cached); –", "cached; –"]
+
+
+def test_the_cost_table_is_one_seed_s(tmp_path):
+    for seed, seconds in ((0, 231.4), (1, 99.0)):
+        write_record(_record("fewshot-pbr", seed, 0.1, 0.1, eval_seconds=seconds),
+                     tmp_path / f"sa6d--fewshot-pbr-small--seed-{seed}.json")
+    assert cost_table(load(tmp_path, "small"), 1)[2:] == ["| sa6d | 99 / – | 1.00 / – |"]
