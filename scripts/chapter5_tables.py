@@ -99,11 +99,12 @@ def main_table(records: Records) -> list[str]:
 
 
 def curve_table(records: Records) -> list[str]:
-    lines = ["| SA6D, ADD(-S)-0.1d % (`test_ic` / `test_cc`) | pbr | occlusion |", "| :--- | ---: | ---: |"]
+    lines = ["| SA6D, ADD(-S)-0.1d % (`test_ic` / `test_cc`) | pbr | occlusion | seeds (pbr; occl.) |",
+             "| :--- | ---: | ---: | ---: |"]
     for name, label in CURVE_ROWS:
         cells = [" / ".join(cell(_values(records.get((label, d), {}), s, HEADLINE, 100.0), 1) for s in SPLITS)
                  for d in SETS]
-        lines.append(f"| {name} | " + " | ".join(cells) + " |")
+        lines.append(f"| {name} | " + " | ".join(cells) + f" | {_seeds(records, label)} |")
     return lines
 
 
