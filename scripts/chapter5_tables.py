@@ -60,6 +60,11 @@ def _values(runs: dict[int, ResultRecord], split: str, metric: str, scale: float
             if metric in r.metrics.get(split, {})]
 
 
+def _headline(records: Records, label: str, dataset: str, split: str) -> str:
+    """The ADD(-S)-0.1d cell (%) of one configuration, set and split."""
+    return cell(_values(records.get((label, dataset), {}), split, HEADLINE, 100.0), 1)
+
+
 def cell(values: list[float], decimals: int) -> str:
     if not values:
         return "–"
@@ -89,8 +94,7 @@ def main_table(records: Records) -> list[str]:
              "| seeds (pbr; occl.) |",
              "| :--- |" + " ---: |" * 10]
     for label in TABLE_ROWS:
-        accuracy = [cell(_values(records.get((label, d), {}), s, HEADLINE, 100.0), 1)
-                    for d in SETS for s in SPLITS]
+        accuracy = [_headline(records, label, d, s) for d in SETS for s in SPLITS]
         lines.append(f"| {label} | " + " | ".join(accuracy) + f" | {_thesis(label, SETS[0])} | "
                      f"{_thesis(label, SETS[1])} | {_pair(records, label, 'test_ic', 'add_or_add_s', 2)} | "
                      f"{_pair(records, label, 'test_ic', 'latency_s', 2)} | "
@@ -102,8 +106,7 @@ def curve_table(records: Records) -> list[str]:
     lines = ["| SA6D, ADD(-S)-0.1d % (`test_ic` / `test_cc`) | pbr | occlusion | seeds (pbr; occl.) |",
              "| :--- | ---: | ---: | ---: |"]
     for name, label in CURVE_ROWS:
-        cells = [" / ".join(cell(_values(records.get((label, d), {}), s, HEADLINE, 100.0), 1) for s in SPLITS)
-                 for d in SETS]
+        cells = [" / ".join(_headline(records, label, d, s) for s in SPLITS) for d in SETS]
         lines.append(f"| {name} | " + " | ".join(cells) + f" | {_seeds(records, label)} |")
     return lines
 

@@ -20,6 +20,7 @@ from __future__ import annotations
 
 import fcntl
 import hashlib
+import io
 import json
 import os
 from pathlib import Path
@@ -28,6 +29,7 @@ from typing import Any
 import torch
 
 from generators.cli_support import mvsuite_home
+from leaderboard.files import write_atomic
 
 SEGMENTOR_VERSION = "0.1.0"  # bump when the network or its loss changes
 SEGMENTOR_HPARAMS = ("width", "dim", "scale", "lr")
@@ -61,14 +63,10 @@ def store(key: str, state: dict[str, torch.Tensor], step: int | None = None) -> 
     file = path(key)
     file.parent.mkdir(parents=True, exist_ok=True)
     if step is not None:
-        _replace(file.with_suffix(".json"), lambda tmp: tmp.write_text(json.dumps({"selected_step": step})))
-    _replace(file, lambda tmp: torch.save({k: v.detach().cpu() for k, v in state.items()}, tmp))
-
-
-def _replace(file: Path, write) -> None:
-    tmp = file.with_name(f".{file.name}.{os.getpid()}.tmp")
-    write(tmp)
-    os.replace(tmp, file)
+        write_atomic(file.with_suffix(".json"), json.dumps({"selected_step": step}))
+    weights = io.BytesIO()
+    torch.save({k: v.detach().cpu() for k, v in state.items()}, weights)
+    write_atomic(file, weights.getvalue())
 
 
 class TrainingLock:
