@@ -45,6 +45,7 @@ COMMON: dict[str, Any] = {
     "point_width": 64,  # PointNet hidden width
     "length_scale": 0.1,  # metres: lengths enter the networks divided by it, offsets leave multiplied
     "lr": 1e-3,  # Adam
+    "half_life": 0,  # steps over which the learning rate halves (exponential decay); 0: constant
     "seg_weight": 2.5,  # Sec. 4.5.3
     "kp_weight": 1.0,  # Sec. 4.5.3
     "focal_gamma": 2.0,
@@ -61,7 +62,7 @@ class KeypointPoseMethod(Method):
     rules: ClassVar[dict[str, Rule]] = {
         "decoder": Rule(choices=DECODERS), "neighbours": AT_LEAST_ONE, "hidden": AT_LEAST_ONE,
         "feature_dim": AT_LEAST_ONE, "width": AT_LEAST_ONE, "point_width": AT_LEAST_ONE,
-        "length_scale": POSITIVE, "lr": POSITIVE, "seg_weight": NON_NEGATIVE, "kp_weight": NON_NEGATIVE,
+        "length_scale": POSITIVE, "lr": POSITIVE, "half_life": NON_NEGATIVE, "seg_weight": NON_NEGATIVE, "kp_weight": NON_NEGATIVE,
         "focal_gamma": NON_NEGATIVE, "kp_points": NON_NEGATIVE, "vote_points": NON_NEGATIVE,
         "vote_kernel": Rule(choices=KERNELS), "vote_bandwidth": POSITIVE,
     }
@@ -115,10 +116,18 @@ class KeypointPoseMethod(Method):
         loss = hp["seg_weight"] * seg_loss + hp["kp_weight"] * kp_loss
         self.opt.zero_grad(set_to_none=True)
         loss.backward()
+        for group in self.opt.param_groups:
+            group["lr"] = self.learning_rate()
         self.opt.step()
         self.steps += 1
         return {"loss": float(loss.detach()), "seg_loss": float(seg_loss.detach()),
                 "kp_loss": float(kp_loss.detach())}
+
+    def learning_rate(self) -> float:
+        """The step's learning rate: ``lr``, halved every ``half_life`` steps already taken (a function
+        of the step count alone, which the checkpoint keeps, so a resumed run goes on as it was)."""
+        hp = self.hparams
+        return hp["lr"] * 0.5 ** (self.steps / hp["half_life"]) if hp["half_life"] else hp["lr"]
 
     def _offset_points(self, on: torch.Tensor) -> torch.Tensor:
         """At most ``kp_points`` of each image's object points (B, N, M), drawn uniformly."""

@@ -157,3 +157,18 @@ def test_the_offset_error_is_the_l1_of_the_offsets_at_the_true_object_points(cls
     exact = replace(batch, target_offsets=offsets)
     error = method.predict_with_offset_error(exact)[1]
     assert torch.allclose(error.nan_to_num(0.0), torch.zeros(2, 3), atol=1e-6)
+
+
+def test_the_learning_rate_halves_every_half_life_steps_and_is_constant_by_default():
+    g = torch.Generator().manual_seed(8)
+    batch = box_batch(g, tasks=1, k=1, t=1)
+    constant, decaying = GAML(hparams=TINY), GAML(hparams={**TINY, "half_life": 2})
+    for _ in range(4):
+        constant.train_step(batch)
+        decaying.train_step(batch)
+    assert constant.opt.param_groups[0]["lr"] == constant.hparams["lr"] == 1e-3
+    # the 4th step (3 taken before it) ran at lr / 2^(3/2), the next runs at lr / 4
+    assert decaying.opt.param_groups[0]["lr"] == pytest.approx(1e-3 * 0.5 ** 1.5)
+    assert decaying.learning_rate() == pytest.approx(2.5e-4)
+    with pytest.raises(ValueError, match="half_life"):
+        GAML(hparams={"half_life": -1})
