@@ -66,6 +66,8 @@ _DECLARED = (
     Metric("add_s_acc_0.1", True, 0, 1, "fraction"),
     Metric("add_or_add_s_acc_0.1", True, 0, 1, "fraction"),
     Metric("add_or_add_s_acc_0.3", True, 0, 1, "fraction"),
+    Metric("add_acc_0.3", True, 0, 1, "fraction"),
+    Metric("add_s_acc_0.3", True, 0, 1, "fraction"),
     Metric("kp_l1", False, 0, INF, "metres"),
     Metric("rot_err_deg", False, 0, 180, "degrees"),  # the angle between two rotations
     Metric("trans_err", False, 0, INF, "metres"),

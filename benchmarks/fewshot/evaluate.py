@@ -1,5 +1,5 @@
 """Scoring few-shot pose predictions: ADD, ADD-S, ADD(-S), ADD-0.1d, ADD-S-0.1d, ADD(-S)-0.1d (the
-headline: ADD-S for the symmetric objects) and ADD(-S)-0.3d through `benchmarks.metrics.pose`, over
+headline: ADD-S for the symmetric objects), ADD(-S)-0.3d, ADD-0.3d and ADD-S-0.3d through `benchmarks.metrics.pose`, over
 a split and per category; the base segmentor's ARI on the query images (pixels with depth, against
 the true instance map); the mean latency per query image, in all and per stage.
 """
@@ -16,7 +16,7 @@ from benchmarks.pose.evaluate import summarise_tasks as pose_summarise_tasks
 LABELS = {
     "add": "ADD (m)", "add_s": "ADD-S (m)", "add_or_add_s": "ADD(-S) (m)", "add_acc_0.1": "ADD-0.1d",
     "add_s_acc_0.1": "ADD-S-0.1d", "add_or_add_s_acc_0.1": "ADD(-S)-0.1d",
-    "add_or_add_s_acc_0.3": "ADD(-S)-0.3d",
+    "add_or_add_s_acc_0.3": "ADD(-S)-0.3d", "add_acc_0.3": "ADD-0.3d", "add_s_acc_0.3": "ADD-S-0.3d",
     "ari": "segmentation ARI", "latency_s": "latency (s)",
     **{f"latency_{s}_s": f"{s} (s)" for s in STAGES},
 }
@@ -53,6 +53,8 @@ def summarise(errors: dict[str, np.ndarray]) -> dict[str, float]:
         "add_s_acc_0.1": pose.add_accuracy(errors["add_s"], d),
         "add_or_add_s_acc_0.1": pose.add_accuracy(errors["add_or_add_s"], d),
         "add_or_add_s_acc_0.3": pose.add_s_acc_03(errors["add_or_add_s"], d),
+        "add_acc_0.3": pose.add_s_acc_03(errors["add"], d),  # with ADD-S-0.3d, Table 5.2's (FewSOL) columns
+        "add_s_acc_0.3": pose.add_s_acc_03(errors["add_s"], d),
         **{k: float(errors[k].mean()) for k in errors if k.startswith("latency")},
     }
     if "ari" in errors and np.isfinite(errors["ari"]).any():

@@ -41,6 +41,8 @@ _TABLE: dict[str, str] = {
     "add_or_add_s_acc_0.1": "pose:add_s_acc_01",  # on ADD(-S) errors
     "kp_l1": "pose:keypoint_offset_l1",
     "add_or_add_s_acc_0.3": "pose:add_s_acc_03",  # on ADD(-S) errors
+    "add_acc_0.3": "pose:add_s_acc_03",  # on ADD errors (Table 5.2's ADD-0.3d)
+    "add_s_acc_0.3": "pose:add_s_acc_03",  # on ADD-S errors (Table 5.2's ADDs-0.3d)
     "rot_err_deg": "pose:rotation_error_deg",
     "trans_err": "pose:translation_error",
     "5deg2cm": "pose:accuracy_5deg_2cm",

@@ -116,6 +116,9 @@ def test_every_method_and_ablation_runs(method, value, pbr, tmp_path):
     for split in ("val_ic", "test_ic", "test_cc"):
         metrics = record["metrics"][split]
         assert 0 <= metrics["add_or_add_s_acc_0.1"] <= metrics["add_or_add_s_acc_0.3"] <= 1
+        for error in ("add", "add_s"):  # Table 5.2's columns; ADD-S is never above ADD
+            assert 0 <= metrics[f"{error}_acc_0.1"] <= metrics[f"{error}_acc_0.3"] <= 1
+        assert metrics["add_acc_0.3"] <= metrics["add_s_acc_0.3"]
         assert all(np.isfinite(v) for v in metrics.values())
         assert metrics["latency_s"] == pytest.approx(sum(metrics[f"latency_{s}_s"] for s in
                                                          ("segmentation", "adaptation", "registration",
