@@ -252,9 +252,10 @@ for _name, _ref, _inits in (("slot-attention", "baselines.slots.slot_attention:S
 # or one of the other four). MCMS small gives an object 12 images, 40-60 with the scenes it is one of
 # the other four in, so at small the pbr and occlusion sets give each test object 80 (20 scenes; Gen6D's
 # 64 FPS references), with one test_ic object per training category: a dataset of their own.
-FEWSHOT_METRICS = ("add_or_add_s_acc_0.1", "add_acc_0.1", "add_s_acc_0.1", "add_or_add_s_acc_0.3", "add_acc_0.3",
-                   "add_s_acc_0.3", "add", "add_s", "add_or_add_s", "ari", "latency_s", "latency_segmentation_s",
-                   "latency_adaptation_s", "latency_registration_s", "latency_refinement_s")
+FEWSHOT_METRICS = ("add_or_add_s_acc_0.1", "add_acc_0.1", "add_s_acc_0.1", "add_or_add_s_acc_0.3",
+                   "add_acc_0.3", "add_s_acc_0.3", "add", "add_s", "add_or_add_s", "ari", "latency_s",
+                   "latency_segmentation_s", "latency_adaptation_s", "latency_registration_s",
+                   "latency_refinement_s")
 _FEWSHOT_SMALL = {"small": {"test_images_per_object": 80, "test_objects": 1}}
 # mcms-<variant>-small-test80, made here with `mvgen make mcms ... --preset small --test-images-per-object
 # 80 --test-objects 1 --workers 1` (benchmarks/PERF.md, "Few-shot pose on the test80 sets"), and the

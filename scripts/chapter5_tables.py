@@ -4,9 +4,10 @@ one seed.
 
     .venv/bin/python scripts/chapter5_tables.py [--results DIR] [--preset small] [--costs SEED]
 
-Prints three Markdown tables: the Table 5.1/5.4 rows beside the thesis' numbers, the Fig. 5.5 curves
-(references and adaptation iterations) and the full method seed by seed (with the query ARI of its
-base segmentor and the step it was selected at); with ``--costs SEED``, that seed's evaluation
+Prints four Markdown tables: the Table 5.1/5.4 rows beside the thesis' numbers, the Fig. 5.5 curves
+(references and adaptation iterations), the full method seed by seed (with the query ARI of its
+base segmentor and the step it was selected at) and Table 5.2's rows on ``fewshot-toy`` (FewSOL's
+place); with ``--costs SEED``, that seed's evaluation
 seconds and latency per configuration instead (``benchmarks/PERF.md``'s). Reads the records of DIR
 (default ``leaderboard/results``) with `leaderboard.records` (a malformed one is an error, exit 2)
 and the thesis' numbers from `leaderboard.thesis`.
@@ -24,6 +25,9 @@ from leaderboard.records import RecordError, ResultRecord, load_record
 from leaderboard.thesis import thesis_number
 
 SETS = ("fewshot-pbr", "fewshot-occlusion")
+TOY = "fewshot-toy"
+TOY_ROWS = ("gen6d-like (GT diameter)", "sa6d (no-rfm)", "sa6d", "sa6d (GT masks)")
+TOY_METRICS = ("add_acc_0.1", "add_acc_0.3", "add_s_acc_0.1", "add_s_acc_0.3")  # Table 5.2's columns
 SPLITS = ("test_ic", "test_cc")
 HEADLINE = "add_or_add_s_acc_0.1"
 TABLE_ROWS = ("sa6d", "sa6d (references=64, selection=fps)", "sa6d (icp-only)", "sa6d (no-rpm)",
@@ -45,7 +49,7 @@ Records = dict[tuple[str, str], dict[int, ResultRecord]]  # (label, dataset) -> 
 
 def load(results: Path, preset: str) -> Records:
     records: Records = defaultdict(dict)
-    for dataset in SETS:
+    for dataset in (*SETS, TOY):
         for path in sorted(results.glob(f"*--{dataset}-{preset}--seed-*.json")):
             try:
                 record = load_record(path)
@@ -126,6 +130,21 @@ def seed_table(records: Records) -> list[str]:
     return lines
 
 
+def toy_table(records: Records) -> list[str]:
+    """Table 5.2's columns (ADD and ADD-S at 0.1d and 0.3d, %) on ``fewshot-toy``, IC and CC, beside
+    the thesis' FewSOL ADD-0.1d."""
+    names = ("ADD-0.1d", "ADD-0.3d", "ADD-S-0.1d", "ADD-S-0.3d")
+    lines = ["| fewshot-toy, % | " + " | ".join(f"{n} IC / CC" for n in names) + " | thesis FewSOL ADD-0.1d "
+             "| ARI (IC) | seeds |", "| :--- |" + " ---: |" * 7]
+    for label in TOY_ROWS:
+        runs = records.get((label, TOY), {})
+        cells = [" / ".join(cell(_values(runs, s, m, 100.0), 1) for s in SPLITS) for m in TOY_METRICS]
+        seeds = ",".join(map(str, sorted(runs))) or "–"
+        lines.append(f"| {label} | " + " | ".join(cells) + f" | {_thesis(label, TOY)} | "
+                     f"{cell(_values(runs, 'test_ic', 'ari', 1.0), 2)} | {seeds} |")
+    return lines
+
+
 def cost_table(records: Records, seed: int) -> list[str]:
     """``benchmarks/PERF.md``'s: each configuration's evaluation seconds and mean latency per
     ``test_ic`` query at one seed."""
@@ -170,7 +189,7 @@ def main(argv: list[str] | None = None) -> int:
         print(f"error: {args.results}: no few-shot records at {args.preset}", file=sys.stderr)
         return 2
     tables = ([cost_table(records, args.costs)] if args.costs is not None
-              else [main_table(records), curve_table(records), seed_table(records)])
+              else [main_table(records), curve_table(records), seed_table(records), toy_table(records)])
     for table in tables:
         print("\n".join(table), end="\n\n")
     return 0

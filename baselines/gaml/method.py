@@ -62,7 +62,8 @@ class KeypointPoseMethod(Method):
     rules: ClassVar[dict[str, Rule]] = {
         "decoder": Rule(choices=DECODERS), "neighbours": AT_LEAST_ONE, "hidden": AT_LEAST_ONE,
         "feature_dim": AT_LEAST_ONE, "width": AT_LEAST_ONE, "point_width": AT_LEAST_ONE,
-        "length_scale": POSITIVE, "lr": POSITIVE, "half_life": NON_NEGATIVE, "seg_weight": NON_NEGATIVE, "kp_weight": NON_NEGATIVE,
+        "length_scale": POSITIVE, "lr": POSITIVE, "half_life": NON_NEGATIVE, "seg_weight": NON_NEGATIVE,
+        "kp_weight": NON_NEGATIVE,
         "focal_gamma": NON_NEGATIVE, "kp_points": NON_NEGATIVE, "vote_points": NON_NEGATIVE,
         "vote_kernel": Rule(choices=KERNELS), "vote_bandwidth": POSITIVE,
     }

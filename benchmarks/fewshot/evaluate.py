@@ -1,7 +1,8 @@
 """Scoring few-shot pose predictions: ADD, ADD-S, ADD(-S), ADD-0.1d, ADD-S-0.1d, ADD(-S)-0.1d (the
-headline: ADD-S for the symmetric objects), ADD(-S)-0.3d, ADD-0.3d and ADD-S-0.3d through `benchmarks.metrics.pose`, over
-a split and per category; the base segmentor's ARI on the query images (pixels with depth, against
-the true instance map); the mean latency per query image, in all and per stage.
+headline: ADD-S for the symmetric objects), ADD(-S)-0.3d, ADD-0.3d and ADD-S-0.3d through
+`benchmarks.metrics.pose`, over a split and per category; the base segmentor's ARI on the query
+images (pixels with depth, against the true instance map); the mean latency per query image, in all
+and per stage.
 """
 
 from __future__ import annotations

@@ -4,7 +4,7 @@ standard deviation, the mean alone for one seed, and the segmentor's selected st
 from __future__ import annotations
 
 from leaderboard.records import write_record
-from scripts.chapter5_tables import cost_table, load, main_table, seed_table
+from scripts.chapter5_tables import cost_table, load, main_table, seed_table, toy_table
 from tests.leaderboard.factory import make_record
 
 INFO = {"add_or_add_s_acc_0.1": {"higher_is_better": True, "label": "ADD(-S)-0.1d"},
@@ -48,3 +48,23 @@ def test_the_cost_table_is_one_seed_s(tmp_path):
         write_record(_record("fewshot-pbr", seed, 0.1, 0.1, eval_seconds=seconds),
                      tmp_path / f"sa6d--fewshot-pbr-small--seed-{seed}.json")
     assert cost_table(load(tmp_path, "small"), 1)[2:] == ["| sa6d | 99 / – | 1.00 / – |"]
+
+
+def test_the_toy_table_has_table_5_2_s_columns_beside_the_thesis(tmp_path):
+    toy = ("add_acc_0.1", "add_acc_0.3", "add_s_acc_0.1", "add_s_acc_0.3")
+    info = {**INFO, **{m: {"higher_is_better": True, "label": m} for m in toy}}
+    for seed, add in ((0, 0.25), (1, 0.75)):
+        scores = {"add_or_add_s_acc_0.1": 0.5, "add_or_add_s": 0.1, "latency_s": 1.0, "ari": 0.5,
+                  **dict(zip(toy, (add, 1.0, add, 1.0), strict=True))}
+        record = make_record("sa6d", seed, dataset="fewshot-toy", preset="small",
+                             headline="add_or_add_s_acc_0.1", metric_info=info,
+                             metrics={"test_ic": scores, "test_cc": dict(scores)}, label="sa6d",
+                             config={"best_step": 600})
+        write_record(record, tmp_path / f"sa6d--fewshot-toy-small--seed-{seed}.json")
+    records = load(tmp_path, "small")
+    row = next(line for line in toy_table(records) if line.startswith("| sa6d |"))
+    assert row == ("| sa6d | 50.0 ± 35.4 / 50.0 ± 35.4 | 100.0 ± 0.0 / 100.0 ± 0.0 "
+                   "| 50.0 ± 35.4 / 50.0 ± 35.4 | 100.0 ± 0.0 / 100.0 ± 0.0 | 56 | 0.50 ± 0.00 | 0,1 |")
+    # the toy set is not one of Table 5.1's
+    main = next(line for line in main_table(records) if line.startswith("| sa6d |"))
+    assert main.startswith("| sa6d | – |")
