@@ -105,7 +105,9 @@ _MCMS_TINY = {"occlusion": "1c89d52c03c6d5b5553c0bed3e4202db0c1f1b35444c83294fad
 # MCMS 3.1.0 small, as `mvgen make mcms --occlusion 0.2 --preset small` (and --variant pbr) make it
 # on a fresh clone (generators/portable.py keeps the bytes the same across CPUs).
 _MCMS_SMALL = {"occlusion": {"small": "dc239efe36b0a49f0bad475e9183a9812dc88c83258b8d43305cb77573f82703"},
-               "pbr": {"small": "94daa4fb95b5d98e972158bbbe371adab4f645fb32b698f8b58468bad43191d7"}}
+               "pbr": {"small": "94daa4fb95b5d98e972158bbbe371adab4f645fb32b698f8b58468bad43191d7"},
+               # `mvgen make mcms --variant toy --preset small --workers 1`: 5,460 images in 664 s
+               "toy": {"small": "43f5c0515c13206e27b77e43e1ee76ba5a2a7852f6a7ad557d48faf611bbc564"}}
 for _variant, _config in (("occlusion", {"occlusion": 0.2}), ("pbr", {"variant": "pbr"}),
                           ("toy", {"variant": "toy"})):
     DATASETS.register(f"mcms-{_variant}", BenchmarkDataset(
