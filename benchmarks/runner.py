@@ -304,14 +304,20 @@ def _plain(value: Any) -> Any:
     return json.loads(json.dumps(value))
 
 
+def as_requested(recorded: dict[str, Any], expected: dict[str, Any],
+                 method_defaults: dict[str, Any]) -> dict[str, Any]:
+    """A run's recorded hyperparameters as they were asked for: a name the run lacks was added to the
+    method after it (it ran with the method's default), and a hyperparameter the task resolves
+    (few-shot ``references=0``: the dataset's default) is compared by ``<name>_requested``."""
+    recorded = _plain({**method_defaults, **recorded})
+    return recorded | {k: recorded[f"{k}_requested"] for k in expected if f"{k}_requested" in recorded}
+
+
 def _check_hparams(path: Path, recorded: dict[str, Any], expected: dict[str, Any],
                    method_defaults: dict[str, Any]) -> None:
     """Refuse to skip over (or resume from) a run made with other hyperparameters than ``expected``
-    (every hyperparameter, `_plain`). A name the run lacks was added to the method after it: it ran
-    with the method's default. A hyperparameter the task resolves (few-shot ``references=0``: the
-    dataset's default) keeps what was asked for under ``<name>_requested`` in the record's config."""
-    recorded = _plain({**method_defaults, **recorded})
-    recorded |= {k: recorded[f"{k}_requested"] for k in expected if f"{k}_requested" in recorded}
+    (every hyperparameter, `_plain`), compared as they were asked for (`as_requested`)."""
+    recorded = as_requested(recorded, expected, method_defaults)
     changed = [f"{k} {recorded[k]!r} -> {v!r}" for k, v in sorted(expected.items()) if recorded[k] != v]
     if changed:
         raise UsageError(f"{path} was made with other hyperparameters ({', '.join(changed)}); "

@@ -10,12 +10,11 @@ evaluation draws as it asks now, with the run's steps and hyperparameters.
 
 from __future__ import annotations
 
-import json
 import shutil
 from pathlib import Path
 
 from benchmarks.registry import pinned_fingerprints
-from benchmarks.runner import Prepared
+from benchmarks.runner import Prepared, as_requested
 from leaderboard.records import RecordError, ResultRecord, load_record
 
 
@@ -48,7 +47,7 @@ def _same_run(record: ResultRecord, prepared: Prepared) -> bool:
     """What `benchmarks.runner.prepare` asks of a finished run's record, and the evaluation protocol."""
     if record.steps != prepared.steps or record.eval_draws != prepared.bench.eval_draws:
         return False
-    recorded = json.loads(json.dumps({**prepared.method_class.defaults, **record.config}))
+    recorded = as_requested(record.config, prepared.every_hparam, prepared.method_class.defaults)
     return all(recorded.get(k) == v for k, v in prepared.every_hparam.items())
 
 
