@@ -272,7 +272,15 @@ def test_resume_refuses_a_checkpoint_of_another_step_budget_naming_the_field(tmp
 
 
 def test_precision_is_part_of_the_run_its_record_and_its_label(tmp_path, monkeypatch):
+    from benchmarks import environment
+
     monkeypatch.setenv("MVSUITE_HOME", str(tmp_path / "home"))
+    if not environment.runs_bf16("cpu"):  # a CPU without oneDNN's bfloat16 (no AVX-512): one line, exit 2
+        with pytest.raises(UsageError, match="--precision bf16: cpu has no bfloat16 support"):
+            run(RunConfig("linear-test", "toy", steps=2, out=str(tmp_path / "none"), precision="bf16"),
+                log=lambda m: None)
+        assert not (tmp_path / "none").exists()
+        monkeypatch.setattr(environment, "runs_bf16", lambda device: True)  # torch's reference kernels
     plain = run(RunConfig("linear-test", "toy", steps=2, out=str(tmp_path / "runs")), log=lambda m: None)
     bf16 = run(RunConfig("linear-test", "toy", steps=2, out=str(tmp_path / "runs"), precision="bf16"),
                log=lambda m: None)
