@@ -27,7 +27,8 @@ from leaderboard.thesis import thesis_number
 SETS = ("fewshot-pbr", "fewshot-occlusion")
 TOY = "fewshot-toy"
 TOY_ROWS = ("gen6d-like (GT diameter)", "sa6d (no-rfm)", "sa6d", "sa6d (GT masks)")
-TOY_METRICS = ("add_acc_0.1", "add_acc_0.3", "add_s_acc_0.1", "add_s_acc_0.3")  # Table 5.2's columns
+TOY_METRICS = {"add_acc_0.1": "ADD-0.1d", "add_acc_0.3": "ADD-0.3d", "add_s_acc_0.1": "ADD-S-0.1d",
+               "add_s_acc_0.3": "ADD-S-0.3d"}  # Table 5.2's columns
 SPLITS = ("test_ic", "test_cc")
 HEADLINE = "add_or_add_s_acc_0.1"
 TABLE_ROWS = ("sa6d", "sa6d (references=64, selection=fps)", "sa6d (icp-only)", "sa6d (no-rpm)",
@@ -133,8 +134,8 @@ def seed_table(records: Records) -> list[str]:
 def toy_table(records: Records) -> list[str]:
     """Table 5.2's columns (ADD and ADD-S at 0.1d and 0.3d, %) on ``fewshot-toy``, IC and CC, beside
     the thesis' FewSOL ADD-0.1d."""
-    names = ("ADD-0.1d", "ADD-0.3d", "ADD-S-0.1d", "ADD-S-0.3d")
-    lines = ["| fewshot-toy, % | " + " | ".join(f"{n} IC / CC" for n in names) + " | thesis FewSOL ADD-0.1d "
+    lines = ["| fewshot-toy, % | " + " | ".join(f"{n} IC / CC" for n in TOY_METRICS.values())
+             + " | thesis FewSOL ADD-0.1d "
              "| ARI (IC) | seeds |", "| :--- |" + " ---: |" * 7]
     for label in TOY_ROWS:
         runs = records.get((label, TOY), {})

@@ -53,9 +53,9 @@ def summarise(errors: dict[str, np.ndarray]) -> dict[str, float]:
         "add_acc_0.1": pose.add_accuracy(errors["add"], d),
         "add_s_acc_0.1": pose.add_accuracy(errors["add_s"], d),
         "add_or_add_s_acc_0.1": pose.add_accuracy(errors["add_or_add_s"], d),
-        "add_or_add_s_acc_0.3": pose.add_s_acc_03(errors["add_or_add_s"], d),
-        "add_acc_0.3": pose.add_s_acc_03(errors["add"], d),  # with ADD-S-0.3d, Table 5.2's (FewSOL) columns
-        "add_s_acc_0.3": pose.add_s_acc_03(errors["add_s"], d),
+        "add_or_add_s_acc_0.3": pose.add_accuracy(errors["add_or_add_s"], d, 0.3),
+        "add_acc_0.3": pose.add_accuracy(errors["add"], d, 0.3),  # with ADD-S-0.3d, Table 5.2's (FewSOL)
+        "add_s_acc_0.3": pose.add_accuracy(errors["add_s"], d, 0.3),
         **{k: float(errors[k].mean()) for k in errors if k.startswith("latency")},
     }
     if "ari" in errors and np.isfinite(errors["ari"]).any():

@@ -141,7 +141,8 @@ def add_s_acc_01(errors: ArrayLike, diameter: ArrayLike) -> float:
 
 
 def add_s_acc_03(errors: ArrayLike, diameter: ArrayLike) -> float:
-    """ADD(-S)-0.3d: `add_accuracy` at 30 % of the diameter; feed `add_or_adds` errors."""
+    """`add_accuracy` at 30 % of the diameter: ADD-0.3d, ADD-S-0.3d or ADD(-S)-0.3d, as the errors
+    fed are from `add`, `add_s` or `add_or_adds`."""
     return add_accuracy(errors, diameter, 0.3)
 
 
